@@ -21,7 +21,7 @@ use armature_core::dynamixel::{
 };
 use serialport::{ClearBuffer, SerialPort, TTYPort};
 
-use crate::fault::{Fault, FaultKind, FaultTarget, Rng};
+use crate::fault::{Fault, FaultKind, FaultTarget, Garbling, Rng};
 use crate::servo::dispatch::{self, Reply, Sink};
 use crate::servo::{Micros, Servo};
 use crate::SimError;
@@ -255,6 +255,9 @@ pub struct FaultEvent {
     pub servo: ServoId,
     /// What happened.
     pub kind: FaultKind,
+    /// What it did to the response's bytes (corrupt, truncate, junk, garble); `None` for
+    /// the other kinds.
+    pub garbling: Option<Garbling>,
 }
 
 /// What the bus thread and the API share.
@@ -758,6 +761,7 @@ impl Server {
             let mut struck = Vec::new();
             let mut late = Duration::ZERO;
             let mut dropped = false;
+            let mut junk = Vec::new();
             if let Some(servo_id) = servo_id {
                 let received = self.faults.received.get(reply.servo).copied().unwrap_or(0);
                 for (k, fault) in self.faults.faults.iter().enumerate() {
@@ -776,32 +780,40 @@ impl Server {
                         continue;
                     }
                     *strikes += 1;
+                    // Faults that strike the same response act in config order, each on the
+                    // bytes the one before left.
+                    let garbling = Garbling::draw(fault.kind, frame.len(), &mut self.faults.rng);
+                    if let Some(g) = &garbling {
+                        g.apply(&mut frame, &mut junk);
+                    }
                     struck.push(FaultEvent {
                         at: self.clock.now(),
                         servo: servo_id,
                         kind: fault.kind,
+                        garbling,
                     });
                     match fault.kind {
                         FaultKind::Drop => dropped = true,
-                        FaultKind::Corrupt => {
-                            // After the length field, so the client reads the whole frame
-                            // and sees a CRC mismatch rather than waiting for more bytes.
-                            let at = 7 + self.faults.rng.below(frame.len().saturating_sub(7));
-                            let flip = 1 + self.faults.rng.below(255) as u8;
-                            if let Some(b) = frame.get_mut(at) {
-                                *b ^= flip;
-                            }
-                        }
                         FaultKind::Delay(d) => late += d,
-                        FaultKind::Silent | FaultKind::Hardware(_) => {}
+                        FaultKind::Corrupt
+                        | FaultKind::Truncate
+                        | FaultKind::Junk
+                        | FaultKind::Garble
+                        | FaultKind::Silent
+                        | FaultKind::Hardware(_) => {}
                     }
                 }
             }
             if !struck.is_empty() {
                 lock(&self.shared).faults.extend(struck);
             }
+            // A dropped response takes its junk with it: nothing at all goes out.
             if dropped {
                 continue;
+            }
+            if !junk.is_empty() {
+                junk.extend_from_slice(&frame);
+                frame = junk;
             }
             let now = Instant::now();
             let start = self.cursor.max(now);
@@ -849,6 +861,7 @@ fn strike_state_faults(
                 at: Duration::from_micros(now.0),
                 servo: servo.id(),
                 kind: fault.kind,
+                garbling: None,
             });
             match fault.kind {
                 FaultKind::Silent => servo.set_online(false),

@@ -1,9 +1,12 @@
-//! Fault injection for the virtual bus: what can go wrong (a response dropped, corrupted or
-//! late; a servo gone silent; a hardware error), which servo it hits, and when, decided by
-//! a seeded generator so a failing run can be replayed exactly.
+//! Fault injection for the virtual bus: what can go wrong (a response dropped, corrupted,
+//! cut short, preceded by junk or late; a servo gone silent; a hardware error), which servo
+//! it hits, and when, decided by a seeded generator so a failing run can be replayed
+//! exactly.
 //!
 //! The text form, used by `--faults` and [`parse_faults`], is `KIND@TARGET[:OPTION]...`,
-//! several separated by commas; see [`FAULT_SYNTAX`].
+//! several separated by commas; see [`FAULT_SYNTAX`]. What the line-noise kinds do to a
+//! response's bytes is a [`Garbling`], drawn and applied here so it can be tested without a
+//! pty.
 
 use std::fmt;
 use std::str::FromStr;
@@ -22,6 +25,12 @@ macro_rules! fault_syntax {
 Fault syntax: KIND@TARGET[:OPTION]..., several separated by commas.
   KIND     drop            the response is not sent
            corrupt         one byte of the response is flipped (the client sees a CRC error)
+           truncate        only the first k bytes of the response are sent, 1 <= k < its
+                           length (the client sees a frame that never completes)
+           junk            1 to 8 random bytes, never part of a header, are sent before the
+                           intact response (a client that looks for the header skips them)
+           garble          each strike is one of: a single bit flipped after the length
+                           field (a CRC error), truncate or junk, picked at random
            delay           the response is sent late (option ms=N, default 100 ms; a
                            dynamixel2 client gives up after transfer time + 34 ms)
            silent          the servo stops hearing and answering the bus
@@ -32,11 +41,14 @@ Fault syntax: KIND@TARGET[:OPTION]..., several separated by commas.
   OPTION   after=K         armed only after the servo has received K instructions
                            (silent and hardware errors strike right after the K-th)
            p=P             probability 0..1 that an armed fault strikes each time (default 1)
-           n=N             strike at most N times (drop, corrupt, delay; default no limit)
+           n=N             strike at most N times (all but silent and hardware errors;
+                           default no limit)
            ms=N            the delay of `delay`, in milliseconds
 Examples:
   --faults drop@2:p=0.1              drop one in ten of servo 2's responses
   --faults corrupt@*:n=3             corrupt the first three responses on the bus
+  --faults garble@*:p=0.1            garble one in ten responses on the bus, every way
+  --faults truncate@2:after=3:n=1    cut short servo 2's fourth response only
   --faults delay@1:ms=80:after=5     servo 1 answers late from its sixth instruction on
   --faults silent@3:after=10         servo 3 goes quiet after ten instructions
   --faults overheating@2:after=4,drop@1:p=0.5"
@@ -53,6 +65,13 @@ pub enum FaultKind {
     Drop,
     /// One byte of the response (after the length field) is changed.
     Corrupt,
+    /// Only the first k bytes of the response are sent, 1 <= k < its length.
+    Truncate,
+    /// 1 to [`MAX_JUNK`] random bytes, never part of a header, go out before the response.
+    Junk,
+    /// Each strike is a single flipped bit (after the length field), a truncation or junk,
+    /// picked at random: every way a noisy cable garbles a reply.
+    Garble,
     /// The response is sent this much later than it would be.
     Delay(Duration),
     /// The servo leaves the bus: it neither hears nor answers any more.
@@ -62,12 +81,10 @@ pub enum FaultKind {
 }
 
 impl FaultKind {
-    /// True for faults that act on one response at a time (drop, corrupt, delay).
+    /// True for faults that act on one response at a time (drop, delay and the line
+    /// noise: corrupt, truncate, junk, garble).
     pub fn is_per_response(&self) -> bool {
-        matches!(
-            self,
-            FaultKind::Drop | FaultKind::Corrupt | FaultKind::Delay(_)
-        )
+        !matches!(self, FaultKind::Silent | FaultKind::Hardware(_))
     }
 }
 
@@ -140,6 +157,9 @@ fn kind_name(kind: &FaultKind) -> &'static str {
     match kind {
         FaultKind::Drop => "drop",
         FaultKind::Corrupt => "corrupt",
+        FaultKind::Truncate => "truncate",
+        FaultKind::Junk => "junk",
+        FaultKind::Garble => "garble",
         FaultKind::Delay(_) => "delay",
         FaultKind::Silent => "silent",
         FaultKind::Hardware(HardwareError::Overheating) => "overheating",
@@ -192,6 +212,9 @@ impl FromStr for Fault {
         let mut kind = match kind.trim().to_ascii_lowercase().as_str() {
             "drop" => FaultKind::Drop,
             "corrupt" => FaultKind::Corrupt,
+            "truncate" => FaultKind::Truncate,
+            "junk" => FaultKind::Junk,
+            "garble" => FaultKind::Garble,
             "delay" => FaultKind::Delay(DEFAULT_DELAY),
             "silent" => FaultKind::Silent,
             "overheating" | "overheat" => FaultKind::Hardware(HardwareError::Overheating),
@@ -248,7 +271,8 @@ impl FromStr for Fault {
         }
         if fault.count.is_some() && !fault.kind.is_per_response() {
             return Err(bad(
-                "n= applies to drop, corrupt and delay; silent and hardware errors strike once"
+                "n= applies to drop, corrupt, truncate, junk, garble and delay; silent and \
+                 hardware errors strike once"
                     .into(),
             ));
         }
@@ -311,6 +335,115 @@ impl Rng {
     }
 }
 
+/// The most junk bytes one `junk` strike sends.
+pub const MAX_JUNK: usize = 8;
+
+/// Where a status frame's body starts, after the header (4), the ID and the length (2).
+/// Flips stay at or after it so the client takes the whole frame by its length field and
+/// sees a CRC mismatch, rather than a frame that never starts or never ends.
+const BODY_START: usize = 7;
+
+/// Junk bytes sent before a response, kept inline so a fault event stays `Copy`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Junk {
+    bytes: [u8; MAX_JUNK],
+    len: usize,
+}
+
+impl Junk {
+    /// 1 to [`MAX_JUNK`] random bytes, none of them 0xFD.
+    fn draw(rng: &mut Rng) -> Junk {
+        let len = 1 + rng.below(MAX_JUNK);
+        let mut bytes = [0; MAX_JUNK];
+        for b in bytes.iter_mut().take(len) {
+            // Junk must be noise a receiver skips. Were it to hold a header (FF FF FD 00), a
+            // receiver would start a frame there and take its length from the bytes after,
+            // swallowing the real response: junk would become a cut-off or corrupt frame,
+            // which is truncate's and corrupt's work. A header's third byte is FD, so with no
+            // FD in the junk, no header can hold a junk byte, whatever came before (the last
+            // frame's tail): the byte one or two after a junk byte is junk or one of the
+            // response's opening FF FF.
+            let v = rng.below(255) as u8;
+            *b = if v >= 0xFD { v + 1 } else { v };
+        }
+        Junk { bytes, len }
+    }
+
+    /// The bytes, in the order sent.
+    pub fn bytes(&self) -> &[u8] {
+        self.bytes.get(..self.len).unwrap_or(&self.bytes)
+    }
+}
+
+/// What line noise did to one response's bytes, as logged in its fault event.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Garbling {
+    /// Byte `at` of the frame was XORed with `mask`: any nonzero mask for `corrupt`, a
+    /// single bit for `garble`.
+    Flip {
+        /// The byte's index in the frame, from the first header byte.
+        at: usize,
+        /// The bits flipped.
+        mask: u8,
+    },
+    /// Only the first `kept` bytes of the frame were sent.
+    Truncate {
+        /// How many bytes went out.
+        kept: usize,
+    },
+    /// These bytes were sent just before the frame.
+    Junk(Junk),
+}
+
+impl Garbling {
+    /// What one strike of `kind` does to a frame of `len` bytes, drawn from `rng`; `None`
+    /// for the kinds that leave the bytes alone.
+    pub(crate) fn draw(kind: FaultKind, len: usize, rng: &mut Rng) -> Option<Garbling> {
+        let flip_at = |rng: &mut Rng| BODY_START + rng.below(len.saturating_sub(BODY_START));
+        let truncate = |rng: &mut Rng| Garbling::Truncate {
+            kept: 1 + rng.below(len.saturating_sub(1)),
+        };
+        match kind {
+            FaultKind::Corrupt => {
+                // Drawn in the order corrupt always drew them, so old seeds replay the same.
+                let at = flip_at(rng);
+                let mask = 1 + rng.below(255) as u8;
+                Some(Garbling::Flip { at, mask })
+            }
+            FaultKind::Truncate => Some(truncate(rng)),
+            FaultKind::Junk => Some(Garbling::Junk(Junk::draw(rng))),
+            // A single bit, as a noisy cable flips it, rather than corrupt's random byte:
+            // CRC-16 catches every single-bit error, so the client still sees a CRC error.
+            FaultKind::Garble => Some(match rng.below(3) {
+                0 => {
+                    let at = flip_at(rng);
+                    let mask = 1 << rng.below(8);
+                    Garbling::Flip { at, mask }
+                }
+                1 => truncate(rng),
+                _ => Garbling::Junk(Junk::draw(rng)),
+            }),
+            FaultKind::Drop | FaultKind::Delay(_) | FaultKind::Silent | FaultKind::Hardware(_) => {
+                None
+            }
+        }
+    }
+
+    /// Does it to `frame`, adding junk to `junk` (what goes out before the frame). On a
+    /// frame an earlier fault has already cut short, a flip past its end changes nothing.
+    pub(crate) fn apply(&self, frame: &mut Vec<u8>, junk: &mut Vec<u8>) {
+        match self {
+            Garbling::Flip { at, mask } => {
+                if let Some(b) = frame.get_mut(*at) {
+                    *b ^= mask;
+                }
+            }
+            Garbling::Truncate { kept } => frame.truncate(*kept),
+            Garbling::Junk(j) => junk.extend_from_slice(j.bytes()),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -361,6 +494,9 @@ mod tests {
             "drop@2:p=0.25",
             "delay@*:ms=60:after=3:n=2",
             "overload@9:after=1",
+            "truncate@1:after=2:p=0.5:n=4",
+            "junk@*",
+            "garble@*:p=0.1",
         ] {
             let f: Fault = spec.parse().unwrap();
             assert_eq!(f.to_string(), spec);
@@ -382,6 +518,19 @@ mod tests {
             "drop@1:frequency=3",
             "silent@1:n=2",
             "drop@1:after",
+            "truncate",
+            "truncate@",
+            "truncate@1:p=1.5",
+            "truncate@1:ms=5",
+            "junk@x",
+            "junk@1:n=-2",
+            "junk@1:n=",
+            "junk@1:bytes=3",
+            "garble@253",
+            "garble@1:p=nan",
+            "garble@1:after=1.5",
+            "garble@1:kind=flip",
+            "garble-ish@1",
         ] {
             let err = spec.parse::<Fault>().unwrap_err();
             assert!(matches!(err, SimError::BadFault { .. }), "{spec}: {err}");
@@ -402,5 +551,296 @@ mod tests {
         assert!((2700..3300).contains(&hits), "{hits}");
         assert!(r.chance(1.0) && !r.chance(0.0));
         assert!((0..100).all(|_| r.below(5) < 5));
+    }
+
+    #[test]
+    fn parses_the_line_noise_kinds_with_their_options() {
+        let faults = parse_faults(
+            "truncate@1:after=2:p=0.5:n=4, JUNK@*:n=1 ,garble@*:p=0.1,garble@3:after=7",
+        )
+        .unwrap();
+        assert_eq!(
+            faults,
+            [
+                Fault::new(FaultKind::Truncate, FaultTarget::Servo(id(1)))
+                    .after(2)
+                    .probability(0.5)
+                    .count(4),
+                Fault::new(FaultKind::Junk, FaultTarget::All).count(1),
+                Fault::new(FaultKind::Garble, FaultTarget::All).probability(0.1),
+                Fault::new(FaultKind::Garble, FaultTarget::Servo(id(3))).after(7),
+            ]
+        );
+        assert!(faults.iter().all(|f| f.kind.is_per_response()));
+    }
+
+    #[test]
+    fn bad_options_on_the_line_noise_kinds_say_what_is_wrong() {
+        for (spec, reason) in [
+            ("garble@1:ms=5", "ms= only applies to delay"),
+            ("truncate@1:p=1.5", "not between 0 and 1"),
+            ("junk@1:n=x", "n=\"x\" is not a whole number"),
+            ("junk@1:after=-3", "after=\"-3\" is not a whole number"),
+            ("garble@x", "target \"x\" is not a servo ID"),
+            ("truncate@1:length=3", "unknown option \"length\""),
+            ("trunc@1", "unknown fault kind \"trunc\""),
+        ] {
+            let err = spec.parse::<Fault>().unwrap_err().to_string();
+            assert!(err.contains(spec) && err.contains(reason), "{spec}: {err}");
+        }
+    }
+
+    #[test]
+    fn no_spec_makes_the_parser_panic() {
+        // Pieces of the syntax, numbers on and past the edges, and bytes that are not ASCII,
+        // strung together at random: every result is a fault that prints and parses back
+        // as itself, or an error naming the text.
+        const PIECES: [&str; 32] = [
+            "drop",
+            "corrupt",
+            "truncate",
+            "junk",
+            "garble",
+            "delay",
+            "silent",
+            "overload",
+            "@",
+            "*",
+            "1",
+            "252",
+            "253",
+            "-1",
+            ":",
+            "=",
+            "p",
+            "n",
+            "after",
+            "ms",
+            "0.5",
+            "nan",
+            "inf",
+            "1e400",
+            "4294967296",
+            ",",
+            " ",
+            "\u{e9}",
+            "\u{0}",
+            "::",
+            "==",
+            "\u{1F600}",
+        ];
+        let mut rng = Rng::new(11);
+        for _ in 0..20_000 {
+            let spec: String = (0..1 + rng.below(9))
+                .map(|_| PIECES[rng.below(PIECES.len())])
+                .collect();
+            match parse_faults(&spec) {
+                Ok(faults) => {
+                    for f in faults {
+                        assert_eq!(f.to_string().parse::<Fault>().unwrap(), f, "{spec:?}");
+                    }
+                }
+                Err(e) => assert!(matches!(e, SimError::BadFault { .. }), "{spec:?}: {e}"),
+            }
+        }
+    }
+
+    /// Servo 1's answer to a ping, as an XM430-W350 (model 1020, firmware 52) gives it.
+    fn ping_reply() -> Vec<u8> {
+        let mut buf = [0u8; 32];
+        let n = armature_core::dynamixel::encode_status(
+            &mut buf,
+            id(1),
+            armature_core::dynamixel::ErrorField::OK,
+            &[0xFC, 0x03, 52],
+        )
+        .unwrap();
+        buf[..n].to_vec()
+    }
+
+    /// What a strike of `kind` with generator `rng` puts on the wire for the ping reply.
+    fn strike(kind: FaultKind, rng: &mut Rng) -> (Garbling, Vec<u8>) {
+        let mut frame = ping_reply();
+        let g = Garbling::draw(kind, frame.len(), rng).unwrap();
+        let mut wire = Vec::new();
+        g.apply(&mut frame, &mut wire);
+        wire.extend(frame);
+        (g, wire)
+    }
+
+    /// What core's receiver makes of `bytes` on a line that then goes quiet: each frame's ID
+    /// or error, and how many bytes it skipped as noise.
+    fn received(bytes: &[u8]) -> (Vec<Result<u8, FrameError>>, usize) {
+        use armature_core::dynamixel::Receiver;
+        let mut rx = Receiver::<64>::new();
+        assert_eq!(rx.push(bytes), bytes.len());
+        let mut out = Vec::new();
+        for idle in [false, true] {
+            if idle {
+                rx.line_idle();
+            }
+            while let Some(f) = rx.next_frame() {
+                out.push(f.map(|f| f.id.get()));
+            }
+        }
+        (out, rx.skipped())
+    }
+
+    use armature_core::dynamixel::FrameError;
+
+    /// Start of every `FF FF FD` in `bytes`.
+    fn headers(bytes: &[u8]) -> Vec<usize> {
+        (0..bytes.len())
+            .filter(|&i| bytes.get(i..i + 3) == Some(&[0xFF, 0xFF, 0xFD][..]))
+            .collect()
+    }
+
+    #[test]
+    fn a_truncated_reply_is_a_proper_prefix_of_every_length() {
+        let reply = ping_reply();
+        let mut rng = Rng::new(5);
+        let mut lengths = std::collections::BTreeSet::new();
+        for _ in 0..500 {
+            let (g, wire) = strike(FaultKind::Truncate, &mut rng);
+            assert_eq!(g, Garbling::Truncate { kept: wire.len() });
+            assert!(reply.starts_with(&wire), "{wire:02X?}");
+            lengths.insert(wire.len());
+            // Three bytes or fewer are not yet a header: the receiver drops them as noise.
+            let (frames, skipped) = received(&wire);
+            if wire.len() < 4 {
+                assert_eq!((frames, skipped), (vec![], wire.len()));
+            } else {
+                assert!(
+                    matches!(frames[..], [Err(FrameError::Truncated { received, .. })] if received == wire.len()),
+                    "{frames:?}"
+                );
+            }
+        }
+        assert_eq!(lengths, (1..reply.len()).collect());
+    }
+
+    #[test]
+    fn junk_is_one_to_eight_bytes_never_part_of_a_header() {
+        let reply = ping_reply();
+        let mut rng = Rng::new(6);
+        let mut lengths = std::collections::BTreeSet::new();
+        let mut seen = [false; 256];
+        for _ in 0..2000 {
+            let (g, wire) = strike(FaultKind::Junk, &mut rng);
+            let Garbling::Junk(junk) = g else {
+                panic!("{g:?}")
+            };
+            let n = junk.bytes().len();
+            lengths.insert(n);
+            assert_eq!(wire[..n], *junk.bytes());
+            assert_eq!(wire[n..], reply);
+            for &b in junk.bytes() {
+                seen[usize::from(b)] = true;
+            }
+            // After the tail of a frame that ended in FF FF, and before the reply, the only
+            // header is the reply's.
+            let mut line = vec![0xFF, 0xFF];
+            line.extend(&wire);
+            assert_eq!(headers(&line), [2 + n], "{line:02X?}");
+            let (frames, skipped) = received(&wire);
+            assert_eq!(frames, [Ok(1)]);
+            assert_eq!(skipped, n);
+        }
+        assert_eq!(lengths, (1..=MAX_JUNK).collect());
+        // Every other value turns up: the junk is random, not a fixed filler.
+        assert_eq!(seen.iter().filter(|&&s| !s).count(), 1);
+    }
+
+    #[test]
+    fn garble_flips_one_bit_truncates_or_adds_junk_about_equally() {
+        let reply = ping_reply();
+        let mut rng = Rng::new(7);
+        let (mut flips, mut cuts, mut junks) = (0, 0, 0);
+        let mut bits = 0u8;
+        for _ in 0..3000 {
+            let (g, wire) = strike(FaultKind::Garble, &mut rng);
+            match g {
+                Garbling::Flip { at, mask } => {
+                    flips += 1;
+                    bits |= mask;
+                    assert_eq!(mask.count_ones(), 1, "{mask:#04x}");
+                    assert!((7..reply.len()).contains(&at), "{at}");
+                    let differ: Vec<usize> =
+                        (0..reply.len()).filter(|&i| wire[i] != reply[i]).collect();
+                    assert_eq!(differ, [at]);
+                    assert!(matches!(
+                        received(&wire).0[0],
+                        Err(FrameError::BadCrc { .. })
+                    ));
+                }
+                Garbling::Truncate { kept } => {
+                    cuts += 1;
+                    assert_eq!(wire, reply[..kept]);
+                }
+                Garbling::Junk(j) => {
+                    junks += 1;
+                    assert_eq!(wire[j.bytes().len()..], reply);
+                }
+            }
+        }
+        for n in [flips, cuts, junks] {
+            assert!((900..1100).contains(&n), "{flips} {cuts} {junks}");
+        }
+        assert_eq!(bits, 0xFF, "every bit gets flipped");
+    }
+
+    #[test]
+    fn corrupt_changes_one_byte_after_the_length_as_it_always_did() {
+        let reply = ping_reply();
+        for seed in 0..200 {
+            let (g, wire) = strike(FaultKind::Corrupt, &mut Rng::new(seed));
+            // The draws corrupt made before the garbling kinds came, so old seeds replay.
+            let mut old = Rng::new(seed);
+            let at = 7 + old.below(reply.len() - 7);
+            let mask = 1 + old.below(255) as u8;
+            assert_eq!(g, Garbling::Flip { at, mask });
+            let mut want = reply.clone();
+            want[at] ^= mask;
+            assert_eq!(wire, want);
+        }
+    }
+
+    #[test]
+    fn the_same_seed_garbles_the_same_way() {
+        let run = |seed: u64| -> Vec<(Garbling, Vec<u8>)> {
+            let mut rng = Rng::new(seed);
+            [FaultKind::Garble, FaultKind::Truncate, FaultKind::Junk]
+                .iter()
+                .cycle()
+                .take(60)
+                .map(|&k| strike(k, &mut rng))
+                .collect()
+        };
+        assert_eq!(run(3), run(3));
+        assert_ne!(run(3), run(4));
+    }
+
+    #[test]
+    fn only_line_noise_touches_the_bytes() {
+        let mut rng = Rng::new(0);
+        for kind in [
+            FaultKind::Drop,
+            FaultKind::Delay(DEFAULT_DELAY),
+            FaultKind::Silent,
+            FaultKind::Hardware(HardwareError::Overload),
+        ] {
+            assert_eq!(Garbling::draw(kind, 14, &mut rng), None, "{kind:?}");
+        }
+        // And drawing nothing leaves the generator where it was.
+        assert_eq!(rng.next_u64(), Rng::new(0).next_u64());
+        // A frame some earlier fault left empty or short cannot make a strike panic.
+        for len in 0..3 {
+            for kind in [FaultKind::Corrupt, FaultKind::Truncate, FaultKind::Garble] {
+                let mut frame = vec![0xAA; len];
+                let g = Garbling::draw(kind, len, &mut rng).unwrap();
+                g.apply(&mut frame, &mut Vec::new());
+                assert!(frame.len() <= len.max(1));
+            }
+        }
     }
 }

@@ -41,4 +41,4 @@ pub use bus::{
 };
 pub use cli::SimArgs;
 pub use error::SimError;
-pub use fault::{parse_faults, Fault, FaultKind, FaultTarget, FAULT_SYNTAX};
+pub use fault::{parse_faults, Fault, FaultKind, FaultTarget, Garbling, Junk, FAULT_SYNTAX};
