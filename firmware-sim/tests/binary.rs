@@ -104,6 +104,9 @@ fn help_documents_the_fault_syntax() {
         "Fault syntax",
         "drop@2:p=0.1",
         "silent@3:after=10",
+        "truncate",
+        "junk",
+        "garble@*:p=0.1",
         "--wire-timing",
         "--servo",
     ] {
