@@ -185,6 +185,7 @@ impl<'a> NodeSpec<'a> {
 
 /// Why a hierarchy could not be built. Each rule has its own variant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum HierarchyError {
     /// More nodes than the hierarchy's capacity `N`.
     Capacity {
@@ -243,6 +244,8 @@ impl fmt::Display for HierarchyError {
     }
 }
 
+impl core::error::Error for HierarchyError {}
+
 /// A tree of at most `N` nodes, stored flat in depth order (parents before children).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Hierarchy<const N: usize> {
@@ -257,6 +260,9 @@ impl<const N: usize> Default for Hierarchy<N> {
 }
 
 impl<const N: usize> Hierarchy<N> {
+    /// Most nodes the hierarchy holds.
+    pub const CAPACITY: usize = N;
+
     /// An empty hierarchy.
     pub const fn new() -> Self {
         Hierarchy {

@@ -11,6 +11,7 @@ use crate::pose::SpatialPose;
 
 /// Why an inverse could not be formed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum KinematicsError {
     /// The node's object-space matrix is singular (a zero scale) or not finite.
     Singular {
@@ -31,6 +32,8 @@ impl core::fmt::Display for KinematicsError {
         }
     }
 }
+
+impl core::error::Error for KinematicsError {}
 
 /// Object space from local space: a root's object matrix is its local matrix, every other
 /// node's is its parent's object matrix times its own local matrix. Parents come first in

@@ -42,6 +42,7 @@ pub mod dynamixel;
 pub mod hierarchy;
 pub mod kinematics;
 pub mod math;
+pub mod playback;
 pub mod pool;
 pub mod pose;
 pub mod rigs;

@@ -162,6 +162,7 @@ pub struct KeyPoseEntry {
 
 /// Why a pose pool could not be built or changed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum PoolError {
     /// More hierarchical poses than the pool's capacity `P`, or none at all (the base pose
     /// is required).
@@ -235,6 +236,8 @@ impl fmt::Display for PoolError {
     }
 }
 
+impl core::error::Error for PoolError {}
+
 const fn vec_finite(v: &[f32; 3]) -> bool {
     v[0].is_finite() && v[1].is_finite() && v[2].is_finite()
 }
@@ -272,6 +275,11 @@ pub struct HierarchicalPosePool<'h, const N: usize, const P: usize> {
 }
 
 impl<'h, const N: usize, const P: usize> HierarchicalPosePool<'h, N, P> {
+    /// Most nodes a pose of the pool holds.
+    pub const NODE_CAPACITY: usize = N;
+    /// Most hierarchical poses the pool holds (the base pose and key poses).
+    pub const POSE_CAPACITY: usize = P;
+
     /// A pool of `pose_count` identity poses (base pose included) with no animated channels.
     pub const fn new(
         hierarchy: &'h Hierarchy<N>,

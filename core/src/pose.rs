@@ -247,6 +247,7 @@ impl Default for SpatialPose {
 
 /// Why a matrix could not be restored into a pose description.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum RestoreError {
     /// A matrix element is NaN or infinite.
     NotFinite,
@@ -262,6 +263,8 @@ impl fmt::Display for RestoreError {
         }
     }
 }
+
+impl core::error::Error for RestoreError {}
 
 const DEG_TO_RAD: f32 = core::f32::consts::PI / 180.0;
 const RAD_TO_DEG: f32 = 180.0 / core::f32::consts::PI;

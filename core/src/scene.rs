@@ -61,6 +61,7 @@ impl fmt::Display for SceneState {
 
 /// Why the scene could not be made or updated.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum SceneError {
     /// The clip controller refused.
     Clip(ClipError),
@@ -73,6 +74,15 @@ impl fmt::Display for SceneError {
         match self {
             SceneError::Clip(e) => write!(f, "clip controller: {e}"),
             SceneError::State(e) => write!(f, "hierarchy state: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for SceneError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            SceneError::Clip(e) => Some(e),
+            SceneError::State(e) => Some(e),
         }
     }
 }

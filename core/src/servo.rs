@@ -5,6 +5,14 @@
 //!
 //! A servo's angle is its joint's local-space rotation on its channel, i.e. the base pose's
 //! angle plus the key pose's, in degrees. Ticks: 4096 a turn, as on Dynamixel X-series.
+//!
+//! What holds here, whatever the input:
+//! - a [`ServoSpec`] exists only valid: finite numbers, ordered limits, limits that map into
+//!   the servo's position-mode range, an ID that names one servo;
+//! - [`GoalShaper::shape`] never panics and never overflows: a goal lies inside the joint's
+//!   limits, or between the servo's start and those limits while it eases in, and moves at
+//!   most the maximum step from the previous goal;
+//! - a NaN or infinite angle holds the previous goal.
 
 use crate::dynamixel::control_table::ModelNumber;
 use crate::dynamixel::ServoId;
@@ -12,9 +20,7 @@ use crate::hierarchy::NodeIndex;
 use crate::pose::SpatialPose;
 use core::fmt;
 
-/// Encoder ticks in one full turn.
-pub const TICKS_PER_TURN: i32 = 4096;
-const TICKS_PER_DEGREE: f32 = TICKS_PER_TURN as f32 / 360.0;
+const TICKS_PER_DEGREE: f32 = Ticks::PER_TURN as f32 / 360.0;
 
 /// A servo position in encoder ticks (4096 a turn, 0.088 degrees a tick).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
@@ -22,9 +28,14 @@ pub struct Ticks(pub i32);
 
 impl Ticks {
     /// Ticks in one turn.
-    pub const PER_TURN: i32 = TICKS_PER_TURN;
+    pub const PER_TURN: i32 = 4096;
     /// The middle of the single-turn range, 0 rad in ROBOTIS' SDK models.
     pub const CENTER: Ticks = Ticks(2048);
+
+    /// The distance to `other`, in ticks (never overflows).
+    pub const fn distance(self, other: Ticks) -> u32 {
+        self.0.abs_diff(other.0)
+    }
 }
 
 impl fmt::Display for Ticks {
@@ -32,9 +43,6 @@ impl fmt::Display for Ticks {
         write!(f, "{}", self.0)
     }
 }
-
-/// Highest ID a servo may have (253..255 are reserved on Dynamixel buses).
-pub const MAX_SERVO_ID: u8 = ServoId::MAX;
 
 /// Which of the joint's rotation channels drives the servo.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -96,62 +104,82 @@ impl Direction {
     }
 }
 
-/// The tick range a servo accepts as a goal in its operating mode (0..=4095 in position mode).
+/// A span of ticks, both ends included (`min <= max`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TickRange {
-    /// Lowest accepted goal.
+    /// Lowest tick.
     pub min: Ticks,
-    /// Highest accepted goal.
+    /// Highest tick.
     pub max: Ticks,
 }
 
 impl TickRange {
-    /// Position mode of X-series servos: one turn, 0..=4095.
+    /// Position mode (3) of X-series servos: one turn, 0..=4095. The only mode armature
+    /// streams in; extended position mode is refused before streaming.
     pub const POSITION_MODE: TickRange = TickRange {
         min: Ticks(0),
-        max: Ticks(TICKS_PER_TURN - 1),
+        max: Ticks(Ticks::PER_TURN - 1),
     };
 
     /// True when `t` is inside the range.
     pub const fn contains(self, t: Ticks) -> bool {
         t.0 >= self.min.0 && t.0 <= self.max.0
     }
+
+    /// `t` moved to the nearest end when outside.
+    pub const fn clamp(self, t: Ticks) -> Ticks {
+        if t.0 < self.min.0 {
+            self.min
+        } else if t.0 > self.max.0 {
+            self.max
+        } else {
+            t
+        }
+    }
+
+    /// The middle of the range, rounded down.
+    pub const fn center(self) -> Ticks {
+        // Halving the width first keeps the sum inside i32 for any range.
+        Ticks(self.min.0 + ((self.max.0 as i64 - self.min.0 as i64) / 2) as i32)
+    }
 }
 
-/// One servo of a rig: what drives it and where it may go.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ServoSpec {
-    /// Bus ID (never the broadcast ID: [`ServoSpec::validate`] refuses it).
-    pub id: ServoId,
-    /// Dynamixel model number (1020 for an XM430-W350, ...).
-    pub model_number: ModelNumber,
-    /// The joint whose rotation drives it.
-    pub joint: NodeIndex,
-    /// Which of the joint's rotation channels.
-    pub axis: RotationAxis,
-    /// Sense of the ticks against the angle.
-    pub direction: Direction,
-    /// The joint angle (degrees) at which the servo sits at tick 0 (-180 when tick 2048 is
-    /// the joint's zero, as in ROBOTIS' arms).
-    pub zero_tick_angle_deg: f32,
-    /// Lowest joint angle allowed, degrees.
-    pub min_deg: f32,
-    /// Highest joint angle allowed, degrees.
-    pub max_deg: f32,
+impl fmt::Display for TickRange {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}..={}", self.min, self.max)
+    }
 }
 
-/// Why a servo map is not acceptable.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Which of a servo's two joint limits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Limit {
+    /// The lower limit.
+    Min,
+    /// The upper limit.
+    Max,
+}
+
+impl Limit {
+    /// "min" or "max", as rig files call them.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Limit::Min => "min",
+            Limit::Max => "max",
+        }
+    }
+}
+
+/// Why a servo or a servo map is not acceptable. `Display` prints no floating-point
+/// number, so firmware that reports these links no float formatting.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ServoError {
-    /// An ID above [`MAX_SERVO_ID`].
-    IdOutOfRange {
-        /// The ID.
-        id: u8,
-    },
+    /// The broadcast ID names every servo, not one.
+    BroadcastId,
     /// Two servos share an ID.
     DuplicateId {
         /// The ID.
-        id: u8,
+        id: ServoId,
     },
     /// More servos than the map's capacity.
     Capacity {
@@ -161,20 +189,20 @@ pub enum ServoError {
     /// A limit or the zero angle is NaN or infinite.
     NotFinite {
         /// The servo.
-        id: u8,
+        id: ServoId,
     },
     /// The minimum limit is above the maximum.
     MinAboveMax {
         /// The servo.
-        id: u8,
+        id: ServoId,
     },
-    /// A limit maps to ticks outside what the servo accepts.
+    /// A limit maps to ticks outside what the servo accepts in position mode.
     LimitOutsideRange {
         /// The servo.
-        id: u8,
-        /// The limit, degrees.
-        limit_deg: f32,
-        /// The ticks it maps to.
+        id: ServoId,
+        /// Which limit.
+        limit: Limit,
+        /// The ticks it maps to (saturated at the ends of `i32`).
         ticks: Ticks,
         /// What the servo accepts.
         range: TickRange,
@@ -182,61 +210,199 @@ pub enum ServoError {
     /// The joint index is beyond the hierarchy.
     JointOutOfRange {
         /// The servo.
-        id: u8,
+        id: ServoId,
         /// The joint index.
         joint: NodeIndex,
+    },
+    /// A goal frame or a list of start positions whose length is not the map's.
+    CountMismatch {
+        /// Servos in the map.
+        expected: usize,
+        /// Entries given.
+        got: usize,
     },
 }
 
 impl fmt::Display for ServoError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            ServoError::IdOutOfRange { id } => {
-                write!(f, "servo ID {id} is out of range (0..={MAX_SERVO_ID})")
-            }
+            ServoError::BroadcastId => f.write_str(
+                "the broadcast ID (254) names every servo; a servo needs an ID in 0..=252",
+            ),
             ServoError::DuplicateId { id } => write!(f, "servo ID {id} is used twice"),
             ServoError::Capacity { capacity } => write!(f, "more than {capacity} servos"),
             ServoError::NotFinite { id } => {
-                write!(f, "servo {id}: a limit or the zero angle is not a finite number")
+                write!(
+                    f,
+                    "servo {id}: a limit or the zero angle is not a finite number"
+                )
             }
             ServoError::MinAboveMax { id } => {
                 write!(f, "servo {id}: minimum limit is above the maximum")
             }
             ServoError::LimitOutsideRange {
                 id,
-                limit_deg,
+                limit,
                 ticks,
                 range,
             } => write!(
                 f,
-                "servo {id}: limit {limit_deg} deg is tick {ticks}, outside the servo's range {}..={}",
-                range.min, range.max
+                "servo {id}: the {} limit is tick {ticks}, outside the servo's range {range}",
+                limit.name()
             ),
             ServoError::JointOutOfRange { id, joint } => {
                 write!(f, "servo {id}: joint index {joint} does not exist")
+            }
+            ServoError::CountMismatch { expected, got } => {
+                write!(f, "{got} entries for {expected} servos")
             }
         }
     }
 }
 
-/// Rounds to the nearest integer, halves away from zero; saturates on overflow.
-fn round_to_i32(v: f32) -> i32 {
-    let r = libm::roundf(v);
-    if r >= i32::MAX as f32 {
-        i32::MAX
-    } else if r <= i32::MIN as f32 {
-        i32::MIN
+impl core::error::Error for ServoError {}
+
+/// Rounds to the nearest integer, halves away from zero (as `roundf` does, exactly), and
+/// saturates at the ends of `i32`; NaN gives 0. `const`, so built-in rigs are checked at
+/// compile time with the same arithmetic the goals use at run time.
+const fn round_to_i32(v: f32) -> i32 {
+    if v.is_nan() {
+        return 0;
+    }
+    // `as` truncates toward zero and saturates. Below 2^23 the fraction `v - trunc` is exact
+    // in f32; at or above it every f32 is an integer and the fraction is 0.
+    let t = v as i32;
+    let frac = v - t as f32;
+    if frac >= 0.5 {
+        t.saturating_add(1)
+    } else if frac <= -0.5 {
+        t.saturating_sub(1)
     } else {
-        r as i32
+        t
     }
 }
 
+/// One servo of a rig: what drives it and where it may go. Built only by
+/// [`ServoSpec::new`], so every spec is valid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ServoSpec {
+    id: ServoId,
+    model_number: ModelNumber,
+    joint: NodeIndex,
+    axis: RotationAxis,
+    direction: Direction,
+    zero_tick_angle_deg: f32,
+    min_deg: f32,
+    max_deg: f32,
+    // Derived from the numbers above, kept because every goal needs it.
+    limits: TickRange,
+}
+
 impl ServoSpec {
-    /// Ticks for a joint angle, without limits (rounded to the nearest tick).
-    pub fn ticks_for_angle(&self, angle_deg: f32) -> Ticks {
-        Ticks(round_to_i32(
-            self.direction.sign() * (angle_deg - self.zero_tick_angle_deg) * TICKS_PER_DEGREE,
-        ))
+    /// A servo driven by `joint`'s rotation about `axis`: the joint angle (degrees) at tick 0
+    /// is `zero_tick_angle_deg` (-180 when tick 2048 is the joint's zero, as in ROBOTIS'
+    /// arms), and goals stay within `min_deg..=max_deg`, which must map into position
+    /// mode's 0..=4095.
+    #[allow(clippy::too_many_arguments)]
+    pub const fn new(
+        id: ServoId,
+        model_number: ModelNumber,
+        joint: NodeIndex,
+        axis: RotationAxis,
+        direction: Direction,
+        zero_tick_angle_deg: f32,
+        min_deg: f32,
+        max_deg: f32,
+    ) -> Result<ServoSpec, ServoError> {
+        if id.is_broadcast() {
+            return Err(ServoError::BroadcastId);
+        }
+        if !(min_deg.is_finite() && max_deg.is_finite() && zero_tick_angle_deg.is_finite()) {
+            return Err(ServoError::NotFinite { id });
+        }
+        if min_deg > max_deg {
+            return Err(ServoError::MinAboveMax { id });
+        }
+        let range = TickRange::POSITION_MODE;
+        let a = ticks_for(direction, zero_tick_angle_deg, min_deg);
+        if !range.contains(a) {
+            return Err(ServoError::LimitOutsideRange {
+                id,
+                limit: Limit::Min,
+                ticks: a,
+                range,
+            });
+        }
+        let b = ticks_for(direction, zero_tick_angle_deg, max_deg);
+        if !range.contains(b) {
+            return Err(ServoError::LimitOutsideRange {
+                id,
+                limit: Limit::Max,
+                ticks: b,
+                range,
+            });
+        }
+        let limits = if a.0 <= b.0 {
+            TickRange { min: a, max: b }
+        } else {
+            TickRange { min: b, max: a }
+        };
+        Ok(ServoSpec {
+            id,
+            model_number,
+            joint,
+            axis,
+            direction,
+            zero_tick_angle_deg,
+            min_deg,
+            max_deg,
+            limits,
+        })
+    }
+
+    /// Bus ID (never the broadcast ID).
+    pub const fn id(&self) -> ServoId {
+        self.id
+    }
+
+    /// Dynamixel model number (1020 for an XM430-W350, ...).
+    pub const fn model_number(&self) -> ModelNumber {
+        self.model_number
+    }
+
+    /// The joint whose rotation drives it.
+    pub const fn joint(&self) -> NodeIndex {
+        self.joint
+    }
+
+    /// Which of the joint's rotation channels.
+    pub const fn axis(&self) -> RotationAxis {
+        self.axis
+    }
+
+    /// Sense of the ticks against the angle.
+    pub const fn direction(&self) -> Direction {
+        self.direction
+    }
+
+    /// The joint angle (degrees) at tick 0.
+    pub const fn zero_tick_angle_deg(&self) -> f32 {
+        self.zero_tick_angle_deg
+    }
+
+    /// Lowest joint angle allowed, degrees.
+    pub const fn min_deg(&self) -> f32 {
+        self.min_deg
+    }
+
+    /// Highest joint angle allowed, degrees.
+    pub const fn max_deg(&self) -> f32 {
+        self.max_deg
+    }
+
+    /// Ticks for a joint angle, without limits (rounded to the nearest tick, saturated).
+    pub const fn ticks_for_angle(&self, angle_deg: f32) -> Ticks {
+        ticks_for(self.direction, self.zero_tick_angle_deg, angle_deg)
     }
 
     /// The joint angle (degrees) a tick count stands for.
@@ -245,68 +411,47 @@ impl ServoSpec {
     }
 
     /// The tick range the joint limits span (low to high, whatever the direction).
-    pub fn limit_ticks(&self) -> TickRange {
-        let a = self.ticks_for_angle(self.min_deg);
-        let b = self.ticks_for_angle(self.max_deg);
-        TickRange {
-            min: Ticks(a.0.min(b.0)),
-            max: Ticks(a.0.max(b.0)),
-        }
+    pub const fn limit_ticks(&self) -> TickRange {
+        self.limits
     }
 
-    /// The angle clamped to the joint limits; `None` for NaN.
+    /// The angle clamped to the joint limits; `None` for NaN and ±∞, which have no
+    /// meaningful goal.
     pub fn clamp_angle(&self, angle_deg: f32) -> Option<f32> {
-        if angle_deg.is_nan() {
+        if !angle_deg.is_finite() {
             return None;
         }
-        Some(angle_deg.clamp(self.min_deg, self.max_deg))
+        // Limits are ordered and finite (checked in `new`), so this is a plain clamp.
+        Some(if angle_deg < self.min_deg {
+            self.min_deg
+        } else if angle_deg > self.max_deg {
+            self.max_deg
+        } else {
+            angle_deg
+        })
     }
 
     /// The goal for a joint angle, clamped to the joint limits (in ticks too, so rounding
-    /// can never step outside them); `None` for NaN, which has no meaningful goal.
+    /// can never step outside them); `None` for NaN and ±∞.
     pub fn goal_ticks(&self, angle_deg: f32) -> Option<Ticks> {
         let clamped = self.clamp_angle(angle_deg)?;
-        let t = self.ticks_for_angle(clamped);
-        let lim = self.limit_ticks();
-        Some(Ticks(t.0.clamp(lim.min.0, lim.max.0)))
+        Some(self.limits.clamp(self.ticks_for_angle(clamped)))
     }
 
     /// The joint angle this servo reads from a local-space pose.
     pub fn angle_of(&self, local: &SpatialPose) -> f32 {
         local.rotation_deg[self.axis.index()]
     }
-
-    /// Checks the spec against the servo's accepted range.
-    pub fn validate(&self, range: TickRange) -> Result<(), ServoError> {
-        let id = self.id.get();
-        if id > MAX_SERVO_ID {
-            return Err(ServoError::IdOutOfRange { id });
-        }
-        if !(self.min_deg.is_finite()
-            && self.max_deg.is_finite()
-            && self.zero_tick_angle_deg.is_finite())
-        {
-            return Err(ServoError::NotFinite { id });
-        }
-        if self.min_deg > self.max_deg {
-            return Err(ServoError::MinAboveMax { id });
-        }
-        for limit_deg in [self.min_deg, self.max_deg] {
-            let ticks = self.ticks_for_angle(limit_deg);
-            if !range.contains(ticks) {
-                return Err(ServoError::LimitOutsideRange {
-                    id,
-                    limit_deg,
-                    ticks,
-                    range,
-                });
-            }
-        }
-        Ok(())
-    }
 }
 
-/// The servos of a rig, at most `S`, each validated against a tick range.
+const fn ticks_for(direction: Direction, zero_deg: f32, angle_deg: f32) -> Ticks {
+    Ticks(round_to_i32(
+        direction.sign() * (angle_deg - zero_deg) * TICKS_PER_DEGREE,
+    ))
+}
+
+/// The servos of a rig, at most `S`, each with a distinct ID and a joint inside the
+/// hierarchy.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ServoMap<const S: usize> {
     servos: [Option<ServoSpec>; S],
@@ -314,6 +459,9 @@ pub struct ServoMap<const S: usize> {
 }
 
 impl<const S: usize> ServoMap<S> {
+    /// Most servos the map holds.
+    pub const CAPACITY: usize = S;
+
     /// A map with no servo.
     pub const fn new() -> Self {
         ServoMap {
@@ -322,42 +470,41 @@ impl<const S: usize> ServoMap<S> {
         }
     }
 
-    /// Builds a map from specs, checking IDs, capacity, each spec against `range`, and that
-    /// each joint index is below `node_count`.
-    pub fn from_specs(
-        specs: &[ServoSpec],
-        range: TickRange,
-        node_count: usize,
-    ) -> Result<Self, ServoError> {
+    /// Builds a map from specs, checking IDs, capacity, and that each joint index is below
+    /// `node_count`. `const`, so built-in rigs' maps are `static`s checked at compile time.
+    pub const fn from_specs(specs: &[ServoSpec], node_count: usize) -> Result<Self, ServoError> {
         let mut map = Self::new();
-        for spec in specs {
-            map.push(*spec, range, node_count)?;
+        let mut i = 0;
+        while i < specs.len() {
+            if let Err(e) = map.push(specs[i], node_count) {
+                return Err(e);
+            }
+            i += 1;
         }
         Ok(map)
     }
 
-    /// Adds one servo, validated as in [`ServoMap::from_specs`].
-    pub fn push(
-        &mut self,
-        spec: ServoSpec,
-        range: TickRange,
-        node_count: usize,
-    ) -> Result<(), ServoError> {
-        spec.validate(range)?;
+    /// Adds one servo, checked as in [`ServoMap::from_specs`].
+    pub const fn push(&mut self, spec: ServoSpec, node_count: usize) -> Result<(), ServoError> {
         if spec.joint.get() >= node_count {
             return Err(ServoError::JointOutOfRange {
-                id: spec.id.get(),
+                id: spec.id,
                 joint: spec.joint,
             });
         }
-        if self.iter().any(|s| s.id == spec.id) {
-            return Err(ServoError::DuplicateId { id: spec.id.get() });
+        let mut i = 0;
+        while i < self.count {
+            if let Some(other) = &self.servos[i] {
+                if other.id.get() == spec.id.get() {
+                    return Err(ServoError::DuplicateId { id: spec.id });
+                }
+            }
+            i += 1;
         }
-        let slot = self
-            .servos
-            .get_mut(self.count)
-            .ok_or(ServoError::Capacity { capacity: S })?;
-        *slot = Some(spec);
+        if self.count >= S {
+            return Err(ServoError::Capacity { capacity: S });
+        }
+        self.servos[self.count] = Some(spec);
         self.count += 1;
         Ok(())
     }
@@ -374,12 +521,31 @@ impl<const S: usize> ServoMap<S> {
 
     /// The servos in the order they were given.
     pub fn iter(&self) -> impl Iterator<Item = &ServoSpec> {
-        self.servos[..self.count].iter().flatten()
+        self.servos
+            .get(..self.count)
+            .unwrap_or(&[])
+            .iter()
+            .flatten()
+    }
+
+    /// The `i`-th servo.
+    pub fn get(&self, i: usize) -> Option<&ServoSpec> {
+        self.servos.get(..self.count)?.get(i)?.as_ref()
     }
 
     /// The servo with bus ID `id`.
     pub fn by_id(&self, id: ServoId) -> Option<&ServoSpec> {
         self.iter().find(|s| s.id == id)
+    }
+
+    /// The position of the servo with bus ID `id`.
+    pub fn position(&self, id: ServoId) -> Option<usize> {
+        self.iter().position(|s| s.id == id)
+    }
+
+    /// The servos' IDs, in map order.
+    pub fn ids(&self) -> impl Iterator<Item = ServoId> + '_ {
+        self.iter().map(|s| s.id)
     }
 }
 
@@ -396,13 +562,32 @@ pub struct GoalFlags {
     pub limited: bool,
     /// The change since the last goal exceeded the maximum step and was cut.
     pub slewed: bool,
-    /// The angle was NaN; the previous goal (or the middle of the limits) was kept.
+    /// The angle was NaN or infinite; the previous goal (or the middle of the limits) was
+    /// kept.
     pub held: bool,
+    /// The goal lies outside the joint limits: the servo started outside them and is still
+    /// easing in, one step a frame.
+    pub outside: bool,
 }
 
-/// Turns successive poses into goal ticks for every servo of a map, clamping each goal to
-/// the joint limits and each change to at most `max_step` ticks per frame. The first frame
-/// after [`GoalShaper::reset`] is not step-limited unless a starting position is given.
+impl GoalFlags {
+    /// Both sets of flags together.
+    pub const fn union(self, other: GoalFlags) -> GoalFlags {
+        GoalFlags {
+            limited: self.limited || other.limited,
+            slewed: self.slewed || other.slewed,
+            held: self.held || other.held,
+            outside: self.outside || other.outside,
+        }
+    }
+}
+
+/// Turns successive joint angles into goal ticks for every servo of a map: each goal is
+/// the angle clamped to the joint limits, then moved at most `max_step` ticks from the
+/// previous goal (so a servo that starts outside its limits is brought in at that rate).
+///
+/// The first goal after [`GoalShaper::reset`] is not step-limited unless a starting
+/// position is given with [`GoalShaper::start_from`]; streaming always gives one.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GoalShaper<const S: usize> {
     last: [Option<Ticks>; S],
@@ -410,7 +595,7 @@ pub struct GoalShaper<const S: usize> {
 }
 
 impl<const S: usize> GoalShaper<S> {
-    /// A shaper with the given maximum change per frame (`None`: no step limit).
+    /// A shaper with the given maximum change per frame in ticks (`None`: no step limit).
     pub const fn new(max_step: Option<u32>) -> Self {
         GoalShaper {
             last: [None; S],
@@ -436,11 +621,16 @@ impl<const S: usize> GoalShaper<S> {
         self.max_step
     }
 
-    /// The goal for servo `i` of `map` at joint angle `angle_deg`, with what was done to it.
+    /// The previous goal of servo `i` (or its start).
+    pub fn last(&self, i: usize) -> Option<Ticks> {
+        self.last.get(i).copied().flatten()
+    }
+
+    /// The goal for servo `i` at joint angle `angle_deg`, with what was done to it.
     pub fn shape(&mut self, i: usize, spec: &ServoSpec, angle_deg: f32) -> (Ticks, GoalFlags) {
         let mut flags = GoalFlags::default();
         let lim = spec.limit_ticks();
-        let previous = self.last.get(i).copied().flatten();
+        let previous = self.last(i);
         let target = match spec.goal_ticks(angle_deg) {
             Some(t) => {
                 flags.limited = spec.clamp_angle(angle_deg) != Some(angle_deg);
@@ -448,50 +638,29 @@ impl<const S: usize> GoalShaper<S> {
             }
             None => {
                 flags.held = true;
-                previous.unwrap_or(Ticks(lim.min.0 + (lim.max.0 - lim.min.0) / 2))
+                previous.unwrap_or(lim.center())
             }
         };
+        // Limits first, then the step from where the servo was told to be last: the other
+        // order lets a servo that starts outside its limits jump to them in one frame.
         let goal = match (previous, self.max_step) {
             (Some(prev), Some(step)) => {
                 let step = i32::try_from(step).unwrap_or(i32::MAX);
-                let lo = prev.0.saturating_sub(step);
-                let hi = prev.0.saturating_add(step);
-                let g = target.0.clamp(lo.min(hi), hi.max(lo));
-                flags.slewed = g != target.0;
-                // prev may predate a limit change; stay inside the limits regardless.
-                Ticks(g.clamp(lim.min.0, lim.max.0))
+                let window = TickRange {
+                    min: Ticks(prev.0.saturating_sub(step)),
+                    max: Ticks(prev.0.saturating_add(step)),
+                };
+                let g = window.clamp(target);
+                flags.slewed = g != target;
+                g
             }
             _ => target,
         };
+        flags.outside = !lim.contains(goal);
         if let Some(slot) = self.last.get_mut(i) {
             *slot = Some(goal);
         }
         (goal, flags)
-    }
-
-    /// Goals for every servo of `map` from a local-space pose (indexed by node), written to
-    /// `out` (one per servo, in map order; extra servos beyond `out` are skipped). Returns
-    /// the number written and the flags of all servos OR-ed together.
-    pub fn frame(
-        &mut self,
-        map: &ServoMap<S>,
-        local: &[SpatialPose],
-        out: &mut [Ticks],
-    ) -> (usize, GoalFlags) {
-        let mut all = GoalFlags::default();
-        let mut n = 0;
-        for ((i, spec), slot) in map.iter().enumerate().zip(out.iter_mut()) {
-            let angle = local
-                .get(spec.joint.get())
-                .map_or(f32::NAN, |p| spec.angle_of(p));
-            let (t, f) = self.shape(i, spec, angle);
-            *slot = t;
-            all.limited |= f.limited;
-            all.slewed |= f.slewed;
-            all.held |= f.held;
-            n += 1;
-        }
-        (n, all)
     }
 }
 
@@ -503,17 +672,26 @@ mod tests {
         ServoId::new(id).unwrap()
     }
 
+    fn spec_with(
+        direction: Direction,
+        zero: f32,
+        min: f32,
+        max: f32,
+    ) -> Result<ServoSpec, ServoError> {
+        ServoSpec::new(
+            sid(11),
+            ModelNumber(1020),
+            NodeIndex(0),
+            RotationAxis::Z,
+            direction,
+            zero,
+            min,
+            max,
+        )
+    }
+
     fn spec() -> ServoSpec {
-        ServoSpec {
-            id: sid(11),
-            model_number: ModelNumber(1020),
-            joint: NodeIndex(0),
-            axis: RotationAxis::Z,
-            direction: Direction::Normal,
-            zero_tick_angle_deg: -180.0,
-            min_deg: -90.0,
-            max_deg: 90.0,
-        }
+        spec_with(Direction::Normal, -180.0, -90.0, 90.0).unwrap()
     }
 
     #[test]
@@ -522,11 +700,7 @@ mod tests {
         assert_eq!(s.ticks_for_angle(0.0), Ticks(2048));
         assert_eq!(s.ticks_for_angle(90.0), Ticks(3072));
         assert_eq!(s.angle_for_ticks(Ticks(1024)), -90.0);
-        let r = ServoSpec {
-            direction: Direction::Reversed,
-            zero_tick_angle_deg: 180.0,
-            ..s
-        };
+        let r = spec_with(Direction::Reversed, 180.0, -90.0, 90.0).unwrap();
         assert_eq!(r.ticks_for_angle(0.0), Ticks(2048));
         assert_eq!(r.ticks_for_angle(90.0), Ticks(1024));
         assert_eq!(
@@ -539,94 +713,168 @@ mod tests {
     }
 
     #[test]
+    fn rounding_matches_roundf() {
+        for v in [
+            0.0f32,
+            0.49999997,
+            0.5,
+            1.5,
+            2.5,
+            -0.5,
+            -1.5,
+            -0.49999997,
+            8388607.5,
+            8388608.0,
+            1e10,
+            -1e10,
+            3e9,
+            -3e9,
+        ] {
+            let want = libm::roundf(v);
+            let want = if want >= i32::MAX as f32 {
+                i32::MAX
+            } else if want <= i32::MIN as f32 {
+                i32::MIN
+            } else {
+                want as i32
+            };
+            assert_eq!(round_to_i32(v), want, "{v}");
+        }
+        assert_eq!(round_to_i32(f32::NAN), 0);
+    }
+
+    #[test]
     fn goals_are_clamped_to_limits() {
         let s = spec();
         assert_eq!(s.goal_ticks(120.0), Some(Ticks(3072)));
         assert_eq!(s.goal_ticks(-1e30), Some(Ticks(1024)));
-        assert_eq!(s.goal_ticks(f32::INFINITY), Some(Ticks(3072)));
+        assert_eq!(s.goal_ticks(f32::INFINITY), None);
+        assert_eq!(s.goal_ticks(f32::NEG_INFINITY), None);
         assert_eq!(s.goal_ticks(f32::NAN), None);
     }
 
     #[test]
-    fn validation() {
-        let r = TickRange::POSITION_MODE;
-        assert!(spec().validate(r).is_ok());
-        assert_eq!(
-            ServoSpec {
-                min_deg: 10.0,
-                max_deg: 0.0,
-                ..spec()
-            }
-            .validate(r),
-            Err(ServoError::MinAboveMax { id: 11 })
-        );
+    fn only_valid_specs_exist() {
         assert!(matches!(
-            ServoSpec {
-                max_deg: 180.0,
-                ..spec()
-            }
-            .validate(r),
-            Err(ServoError::LimitOutsideRange { .. })
+            spec_with(Direction::Normal, -180.0, 10.0, 0.0),
+            Err(ServoError::MinAboveMax { .. })
+        ));
+        assert!(matches!(
+            spec_with(Direction::Normal, -180.0, -90.0, 180.0),
+            Err(ServoError::LimitOutsideRange {
+                limit: Limit::Max,
+                ..
+            })
+        ));
+        assert!(matches!(
+            spec_with(Direction::Normal, 1e30, -90.0, 90.0),
+            Err(ServoError::LimitOutsideRange {
+                limit: Limit::Min,
+                ticks: Ticks(i32::MIN),
+                ..
+            })
+        ));
+        assert!(matches!(
+            spec_with(Direction::Normal, -180.0, f32::NAN, 90.0),
+            Err(ServoError::NotFinite { .. })
+        ));
+        assert!(matches!(
+            spec_with(Direction::Normal, f32::INFINITY, 0.0, 0.0),
+            Err(ServoError::NotFinite { .. })
         ));
         assert_eq!(
-            ServoSpec {
-                id: ServoId::BROADCAST,
-                ..spec()
-            }
-            .validate(r),
-            Err(ServoError::IdOutOfRange { id: 0xFE })
+            ServoSpec::new(
+                ServoId::BROADCAST,
+                ModelNumber(1020),
+                NodeIndex(0),
+                RotationAxis::Z,
+                Direction::Normal,
+                -180.0,
+                0.0,
+                0.0
+            ),
+            Err(ServoError::BroadcastId)
         );
-        assert_eq!(
-            ServoSpec {
-                max_deg: f32::NAN,
-                ..spec()
-            }
-            .validate(r),
-            Err(ServoError::NotFinite { id: 11 })
-        );
+    }
+
+    #[test]
+    fn maps_check_ids_joints_and_capacity() {
         let mut m = ServoMap::<1>::new();
-        m.push(spec(), r, 1).unwrap();
+        m.push(spec(), 1).unwrap();
         assert_eq!(
-            m.push(spec(), r, 1),
-            Err(ServoError::DuplicateId { id: 11 })
+            m.push(spec(), 1),
+            Err(ServoError::DuplicateId { id: sid(11) })
         );
         let other = ServoSpec {
             id: sid(12),
             ..spec()
         };
+        assert_eq!(m.push(other, 1), Err(ServoError::Capacity { capacity: 1 }));
+        let far = ServoSpec {
+            joint: NodeIndex(3),
+            ..spec()
+        };
         assert_eq!(
-            m.push(other, r, 1),
-            Err(ServoError::Capacity { capacity: 1 })
-        );
-        assert_eq!(
-            ServoMap::<2>::from_specs(
-                &[ServoSpec {
-                    joint: NodeIndex(3),
-                    ..spec()
-                }],
-                r,
-                2
-            ),
+            ServoMap::<2>::from_specs(&[far], 2),
             Err(ServoError::JointOutOfRange {
-                id: 11,
+                id: sid(11),
                 joint: NodeIndex(3)
             })
         );
+        assert_eq!(m.position(sid(11)), Some(0));
+        assert_eq!(m.get(1), None);
     }
 
     #[test]
-    fn shaper_limits_steps_and_holds_on_nan() {
+    fn shaper_limits_steps_and_holds_on_non_finite_angles() {
         let s = spec();
         let mut g = GoalShaper::<1>::new(Some(100));
         assert_eq!(g.shape(0, &s, 0.0), (Ticks(2048), GoalFlags::default()));
         let (t, f) = g.shape(0, &s, 90.0);
         assert_eq!(t, Ticks(2148));
         assert!(f.slewed && !f.limited);
-        let (t, f) = g.shape(0, &s, f32::NAN);
-        assert_eq!(t, Ticks(2148));
-        assert!(f.held);
+        for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            let (t, f) = g.shape(0, &s, bad);
+            assert_eq!(t, Ticks(2148));
+            assert!(f.held);
+        }
         let (t, f) = g.shape(0, &s, -1000.0);
         assert_eq!(t, Ticks(2048));
         assert!(f.limited && f.slewed);
+    }
+
+    #[test]
+    fn a_start_outside_the_limits_eases_in_one_step_a_frame() {
+        let s = spec(); // limits 1024..=3072
+        let mut g = GoalShaper::<1>::new(Some(50));
+        g.start_from(&[Ticks(300)]);
+        let mut last = Ticks(300);
+        let mut frames = 0;
+        loop {
+            let (t, f) = g.shape(0, &s, 0.0);
+            assert!(t.distance(last) <= 50, "{last} -> {t}");
+            assert_eq!(f.outside, !s.limit_ticks().contains(t));
+            last = t;
+            frames += 1;
+            if t == Ticks(2048) {
+                break;
+            }
+        }
+        // 1748 ticks at 50 a frame.
+        assert_eq!(frames, 35);
+    }
+
+    #[test]
+    fn a_huge_step_never_overflows() {
+        let s = spec();
+        let mut g = GoalShaper::<1>::new(Some(u32::MAX));
+        g.start_from(&[Ticks(i32::MAX)]);
+        assert_eq!(g.shape(0, &s, 0.0).0, Ticks(2048));
+        // i32::MAX ticks (the step saturates there) from i32::MIN falls one short of 0.
+        g.start_from(&[Ticks(i32::MIN)]);
+        assert_eq!(g.shape(0, &s, 0.0).0, Ticks(-1));
+        let mut g = GoalShaper::<1>::new(Some(1));
+        g.start_from(&[Ticks(i32::MIN)]);
+        assert_eq!(g.shape(0, &s, 0.0).0, Ticks(i32::MIN + 1));
     }
 }

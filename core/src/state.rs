@@ -57,6 +57,7 @@ impl fmt::Display for InterpolationMode {
 
 /// Why an update phase could not run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum StateError {
     /// The pool describes a hierarchy with a different node count than the state's.
     HierarchyMismatch {
@@ -91,6 +92,16 @@ impl fmt::Display for StateError {
             StateError::PoseOutOfRange { pose } => write!(f, "key pose {pose} does not exist"),
             StateError::Kinematics(e) => write!(f, "{e}"),
             StateError::Restore { node, error } => write!(f, "node {node}: {error}"),
+        }
+    }
+}
+
+impl core::error::Error for StateError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            StateError::Kinematics(e) => Some(e),
+            StateError::Restore { error, .. } => Some(error),
+            _ => None,
         }
     }
 }

@@ -355,11 +355,22 @@ fn every_error_says_something() {
     for e in errors {
         assert!(!e.to_string().is_empty(), "{e:?}");
     }
+    // No float is formatted (firmware that reports these links no float formatting); the
+    // value stays in the error's field for the caller.
     assert_eq!(
         errors[0].to_string(),
-        "keyframe 1: duration -1 s is not a positive finite number of seconds with a finite \
+        "keyframe 1: the duration is not a positive finite number of seconds with a finite \
          reciprocal"
     );
+    for e in errors {
+        let text = e.to_string();
+        assert!(
+            !["-1 s", "inf s", "NaN s", "speed inf"]
+                .iter()
+                .any(|f| text.contains(f)),
+            "{text}"
+        );
+    }
     assert_eq!(
         errors[5].to_string(),
         "clip 0: last keyframe 1 comes before first keyframe 2, so it holds no keyframe"

@@ -173,29 +173,25 @@ fn arm_end_effector_by_hand() {
 
 #[test]
 fn built_in_servo_maps_are_valid_and_centred() {
-    use armature_core::servo::{ServoMap, TickRange, Ticks};
-    let arm =
-        ServoMap::<5>::from_specs(&openmanipulator_x::SERVOS, TickRange::POSITION_MODE, 5).unwrap();
-    let ids: Vec<u8> = arm.iter().map(|s| s.id.get()).collect();
+    use armature_core::servo::{ServoMap, Ticks};
+    let arm = ServoMap::<5>::from_specs(&openmanipulator_x::SERVOS, 5).unwrap();
+    let ids: Vec<u8> = arm.iter().map(|s| s.id().get()).collect();
     assert_eq!(ids, [11, 12, 13, 14, 15]);
-    let hum = ServoMap::<{ humanoid::SERVO_COUNT }>::from_specs(
-        &humanoid::SERVOS,
-        TickRange::POSITION_MODE,
-        humanoid::NODE_COUNT,
-    )
-    .unwrap();
+    let hum =
+        ServoMap::<{ humanoid::SERVO_COUNT }>::from_specs(&humanoid::SERVOS, humanoid::NODE_COUNT)
+            .unwrap();
     assert_eq!(hum.len(), 46);
     // In the base pose every servo of either rig sits at its middle tick.
     let mut s = HierarchyState::new(&humanoid::HIERARCHY);
     s.update(&humanoid::POOL, Interpolation::Step(PoseIndex::BASE))
         .unwrap();
     for spec in hum.iter() {
-        let angle = spec.angle_of(s.local().get(spec.joint).unwrap());
+        let angle = spec.angle_of(s.local().get(spec.joint()).unwrap());
         assert_eq!(
             spec.goal_ticks(angle),
             Some(Ticks(2048)),
             "servo {}",
-            spec.id.get()
+            spec.id().get()
         );
     }
 }

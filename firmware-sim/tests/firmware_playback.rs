@@ -19,8 +19,8 @@ use armature_sim::qemu;
 
 #[test]
 fn firmware_constants_match_the_rig_file_and_the_host() {
-    assert_eq!(playback::MAX_STEP_TICKS, support::rig_file_max_step_ticks());
-    assert_eq!(playback::MAX_STEP_TICKS, 50);
+    assert_eq!(rig::MAX_STEP_TICKS, support::rig_file_max_step_ticks());
+    assert_eq!(rig::MAX_STEP_TICKS, 50);
     assert_eq!(
         playback::TICK_DT_S.to_bits(),
         support::tick_dt_s().to_bits()
@@ -31,7 +31,7 @@ fn firmware_constants_match_the_rig_file_and_the_host() {
     );
     assert_eq!(playback::CLIP_NAME, support::CLIP_NAME);
     assert_eq!(playback::START_TICKS, [Ticks::CENTER; support::SERVO_COUNT]);
-    assert_eq!(rig::CLIP_POOL.capacity(), playback::CLIP_CAPACITY);
+    assert_eq!(rig::CLIP_POOL.capacity(), rig::CLIP_COUNT);
 }
 
 #[test]
@@ -44,7 +44,7 @@ fn firmware_playback_equals_the_host_expectation() {
         let got: Vec<(u8, i32)> = rig::SERVOS
             .iter()
             .zip(goals)
-            .map(|(s, t)| (s.id.get(), t.0))
+            .map(|(s, t)| (s.id().get(), t.0))
             .collect();
         assert_eq!(&got, want, "tick {tick}");
     }
@@ -67,7 +67,7 @@ fn seeded_firmware_playback_equals_the_host_expectation_from_the_same_start() {
         let got: Vec<(u8, i32)> = rig::SERVOS
             .iter()
             .zip(goals)
-            .map(|(s, t)| (s.id.get(), t.0))
+            .map(|(s, t)| (s.id().get(), t.0))
             .collect();
         assert_eq!(&got, want, "tick {tick}");
         // Seeding after the first frame changes nothing.
@@ -82,7 +82,7 @@ fn expectation_starts_centred_moves_every_servo_and_respects_limits() {
     let step = i32::try_from(support::rig_file_max_step_ticks()).unwrap();
     let first = &expected.frames[0];
     assert!(first.iter().all(|&(_, t)| t == 2048), "frame 0: {first:?}");
-    let ids: Vec<u8> = rig::SERVOS.iter().map(|s| s.id.get()).collect();
+    let ids: Vec<u8> = rig::SERVOS.iter().map(|s| s.id().get()).collect();
     assert_eq!(ids, [11, 12, 13, 14, 15]);
     for (i, spec) in rig::SERVOS.iter().enumerate() {
         let lim = spec.limit_ticks();
@@ -90,11 +90,15 @@ fn expectation_starts_centred_moves_every_servo_and_respects_limits() {
         assert!(
             track.iter().any(|&t| t != 2048),
             "servo {} never moves",
-            spec.id
+            spec.id()
         );
         assert!(track.iter().all(|&t| lim.min.0 <= t && t <= lim.max.0));
         let widest = track.windows(2).map(|w| (w[1] - w[0]).abs()).max();
-        assert!(widest.unwrap_or(0) <= step, "servo {}: {widest:?}", spec.id);
+        assert!(
+            widest.unwrap_or(0) <= step,
+            "servo {}: {widest:?}",
+            spec.id()
+        );
     }
     // The 7 s loop wraps back to the base pose: at 7 s every servo is near its centre again.
     let wrap = &expected.frames[700];

@@ -248,7 +248,7 @@ fn serve_perfect_servos(
     use std::os::fd::AsRawFd;
     let ids: Vec<u8> = armature_core::rigs::openmanipulator_x::SERVOS
         .iter()
-        .map(|s| s.id.get())
+        .map(|s| s.id().get())
         .collect();
     let mut present = POWER_ON;
     let mut torque = [false; support::SERVO_COUNT];

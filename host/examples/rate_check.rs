@@ -1,13 +1,13 @@
 //! The rate check (issue 8): what `armature play rigs/openmanipulator-x.toml --rate 100
 //! --duration 60` does to the clock, against the built-in virtual bus. It calls the same
-//! [`stream::preflight`] and [`stream::stream`] as the command, with the command's defaults
+//! [`stream::check_servos`], [`stream::enable_torque`] and [`stream::stream`] as the command, with the command's defaults
 //! (lerp, a Sync Read every 10th frame, torque held), real sleeping on absolute deadlines,
 //! and prints from [`Summary::send_times_s`]: the achieved rate, the period error
 //! |actual period − planned period| (p50, p99, max), each frame's lateness against its
 //! deadline, the cumulative drift (last send time − planned time of the last frame), the
 //! late frames (more than half a period behind), and the long gaps between sends, split by
 //! whether a Sync Read ran in them, with the Sync Reads the virtual servos received against
-//! those the play needed (the excess are retries). `bench/streaming/run.sh` runs it.
+//! those the play needed (streaming never retries a read, so they should agree). `bench/streaming/run.sh` runs it.
 //!
 //! Beside it, the same figures for a bare loop that only sleeps to the same deadlines: the
 //! floor the machine sets. A shared virtual machine can stop a process for tens of
@@ -19,6 +19,7 @@
 
 use anyhow::{ensure, Context as _};
 use armature::rig::Rig;
+use armature::signals::Stop;
 use armature::stream::{self, OnExit, PlayLength, PlayOptions, StopReason, Summary};
 use armature::virtual_bus;
 use armature_core::dynamixel::Instruction;
@@ -26,7 +27,6 @@ use armature_core::state::InterpolationMode;
 use armature_sim::VirtualBus;
 use clap::Parser;
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 #[derive(Parser)]
@@ -170,15 +170,16 @@ fn main() -> anyhow::Result<()> {
     } else {
         virtual_bus::open(&rig, None, rig.baud)?
     };
-    let present = stream::preflight(&mut bus, &rig)?;
+    let present = stream::check_servos(&mut bus, &rig)?;
+    stream::enable_torque(&mut bus, &rig, &present)?;
     let opts = PlayOptions {
         clip,
         rate_hz: args.rate,
         length: PlayLength::Seconds(args.seconds),
         interpolation: InterpolationMode::Lerp,
         on_exit: OnExit::Hold,
-        log: None,
         read_every: args.read_every,
+        max_missed_reads: 10,
         free_run: false,
     };
     eprintln!(
@@ -186,12 +187,19 @@ fn main() -> anyhow::Result<()> {
          sleep loop...",
         args.seconds,
         args.rate,
-        rig.servos.len(),
+        rig.servo_map.len(),
         bus.path().display(),
         args.baseline_seconds
     );
-    let stop = AtomicBool::new(false);
-    let s: Summary = stream::stream(&mut bus, &rig, &opts, &present, &stop, &mut |_| {});
+    let s: Summary = stream::stream(
+        &mut bus,
+        &rig,
+        &opts,
+        &present,
+        &Stop::new(),
+        None,
+        &mut |_| Ok(()),
+    );
     if let StopReason::Fault(e) = &s.reason {
         anyhow::bail!("streaming stopped: {e}");
     }
@@ -200,8 +208,7 @@ fn main() -> anyhow::Result<()> {
         "streaming was interrupted"
     );
     ensure!(s.send_times_s.len() >= 2, "too few frames for a period");
-    // The simulator heard every Sync Read, retries too: more than one per read frame means
-    // a read timed out (the bus then waits 150 ms before trying again).
+    // The simulator heard every Sync Read: one per read frame, as streaming never retries.
     let sim = sim.context("no virtual bus")?;
     let reads_sent = sim
         .log()
@@ -230,7 +237,7 @@ fn main() -> anyhow::Result<()> {
          beside it, {} s of a loop that only sleeps to the same deadlines.\n",
         args.clip,
         rig.name,
-        rig.servos.len(),
+        rig.servo_map.len(),
         rig.baud,
         args.rate,
         args.seconds,

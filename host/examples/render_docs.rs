@@ -73,7 +73,8 @@ fn main() -> anyhow::Result<()> {
         let rig = Rig::load(&root.join("rigs").join(file))?;
         let choice = PoseChoice::Key(resolve_key(&rig, key)?);
         let out = out_dir.join(picture);
-        let p = render(&rig, &choice, *view, *names, &out)?;
+        let format = armature::cli::picture_format(&out)?;
+        let p = render(&rig, &choice, *view, *names, &out, format)?;
         println!(
             "{} ({} x {} px)",
             out.strip_prefix(&root).unwrap_or(&out).display(),

@@ -13,8 +13,8 @@
 //!
 //! Each round starts a fresh virtual bus (so its log holds exactly that round's frames) and
 //! times four loops of N frames: animate only; animate + encode + write (the streaming
-//! path, [`Animator`] + [`GoalStream::send`]); encode + write of the recorded goals
-//! ([`armature::bus::ServoBus::sync_write_goals`], the like-for-like peer of the SDK); the
+//! path, core's player + [`armature::bus::SerialBus`]'s `write_goals`); encode + write of the
+//! recorded goals (`write_goals` alone, the like-for-like peer of the SDK); the
 //! SDK replaying the same goals. The table gives the median of the rounds and their range.
 //!
 //! The CPU clock also runs while the virtual machine this is measured on is paused by its
@@ -35,8 +35,9 @@
 
 use anyhow::{ensure, Context as _};
 use armature::rig::Rig;
-use armature::stream::{self, Animator};
+use armature::stream::{self, HostPlayer};
 use armature::virtual_bus;
+use armature_core::dynamixel::bus::ServoBus as _;
 use armature_core::dynamixel::{control_table as ct, Instruction, ServoId};
 use armature_core::servo::Ticks;
 use armature_core::state::InterpolationMode;
@@ -445,7 +446,9 @@ fn main() -> anyhow::Result<()> {
         .with_context(|| format!("the rig has no clip '{}'", args.clip))?;
     let n = args.frames;
     let burst = args.burst as usize;
-    let ids: Vec<ServoId> = rig.servos.iter().map(|s| s.id()).collect();
+    let ids: Vec<ServoId> = rig.servo_ids();
+    let playback = rig.playback();
+    let dt = (1.0 / RATE_HZ) as f32;
     let minimal = 14 + 5 * ids.len() as u64;
     // Every Sync Write gives every servo a goal, so any one servo's count says how far the
     // simulator has read.
@@ -454,21 +457,17 @@ fn main() -> anyhow::Result<()> {
 
     // The goal sequence, computed once untimed: every sender must send exactly this.
     let start = vec![Ticks::CENTER; ids.len()];
-    let mut animator = Animator::new(&rig, clip, RATE_HZ, InterpolationMode::Lerp)?;
-    animator.start_from(&start);
+    let mut player = HostPlayer::new(&playback, clip, InterpolationMode::Lerp)?;
+    player.start(&playback, &start)?;
     let mut goals: Vec<Vec<Ticks>> = Vec::with_capacity(n);
-    for _ in 0..n {
-        animator.next_frame()?;
-        goals.push(animator.goals().to_vec());
+    for k in 0..n {
+        player.step(&playback, if k == 0 { 0.0 } else { dt })?;
+        goals.push(player.goals().to_vec());
     }
     let goals_file = args.goals.clone().unwrap_or_else(|| {
         std::env::temp_dir().join(format!("armature-stream-goals-{}.txt", std::process::id()))
     });
     write_goals(&goals_file, &ids, &goals)?;
-    let pairs: Vec<Vec<(ServoId, Ticks)>> = goals
-        .iter()
-        .map(|f| ids.iter().copied().zip(f.iter().copied()).collect())
-        .collect();
 
     let (mut animate, mut ours, mut replay, mut sdk) = (
         Row::default(),
@@ -484,16 +483,17 @@ fn main() -> anyhow::Result<()> {
     for round in 0..args.rounds {
         let (mut bus, sim) = virtual_bus::open(&rig, None, rig.baud)?;
         let sim = sim.context("no virtual bus")?;
-        let present = stream::preflight(&mut bus, &rig)?;
+        let present = stream::check_servos(&mut bus, &rig)?;
         ensure!(present == start, "the virtual servos did not start centred");
+        stream::enable_torque(&mut bus, &rig, &present)?;
 
-        let mut a = Animator::new(&rig, clip, RATE_HZ, InterpolationMode::Lerp)?;
-        a.start_from(&present);
+        let mut a = HostPlayer::new(&playback, clip, InterpolationMode::Lerp)?;
+        a.start(&playback, &present)?;
         let bursts = timed_bursts(
             n,
             burst,
-            |_| {
-                black_box(a.next_frame()?);
+            |k| {
+                black_box(a.step(&playback, if k == 0 { 0.0 } else { dt })?);
                 black_box(a.goals());
                 Ok(())
             },
@@ -502,21 +502,21 @@ fn main() -> anyhow::Result<()> {
         animate.push(&bursts, burst, n);
 
         let (log0, goals0) = mark(&sim, &ids);
-        let bytes0 = bus.sync_write_bytes();
-        let mut a = Animator::new(&rig, clip, RATE_HZ, InterpolationMode::Lerp)?;
-        a.start_from(&present);
+        let bytes0 = bus.counters().sync_write_bytes;
+        let mut a = HostPlayer::new(&playback, clip, InterpolationMode::Lerp)?;
+        a.start(&playback, &present)?;
         let bursts = timed_bursts(
             n,
             burst,
-            |_| {
-                a.next_frame()?;
-                a.goal_stream().send(&mut bus)?;
+            |k| {
+                a.step(&playback, if k == 0 { 0.0 } else { dt })?;
+                bus.write_goals(&ids, a.goals())?;
                 Ok(())
             },
             |done| wait_drained(&sim, last_id, goals0[last] + done),
         )?;
         ours.push(&bursts, burst, n);
-        ours_counted += bus.sync_write_bytes() - bytes0;
+        ours_counted += bus.counters().sync_write_bytes - bytes0;
         let far = check_far_end(
             &sim,
             &ids,
@@ -529,15 +529,15 @@ fn main() -> anyhow::Result<()> {
         far_frames += far.frames;
 
         let (log0, goals0) = mark(&sim, &ids);
-        let bytes0 = bus.sync_write_bytes();
+        let bytes0 = bus.counters().sync_write_bytes;
         let bursts = timed_bursts(
             n,
             burst,
-            |k| Ok(bus.sync_write_goals(&pairs[k])?),
+            |k| Ok(bus.write_goals(&ids, &goals[k])?),
             |done| wait_drained(&sim, last_id, goals0[last] + done),
         )?;
         replay.push(&bursts, burst, n);
-        ours_counted += bus.sync_write_bytes() - bytes0;
+        ours_counted += bus.counters().sync_write_bytes - bytes0;
         let far = check_far_end(&sim, &ids, &goals, log0, &goals0, "armature (replay)")?;
         far_ours += far.bytes;
         far_frames += far.frames;
@@ -593,15 +593,15 @@ fn main() -> anyhow::Result<()> {
     );
     println!("| --- | ---: | ---: | ---: | ---: |");
     println!(
-        "| armature: animate only (`Animator::next_frame`) | {} |",
+        "| armature: animate only (`Player::step`) | {} |",
         animate.cells()
     );
     println!(
-        "| armature: animate + encode + write (`Animator` + `GoalStream::send`) | {} |",
+        "| armature: animate + encode + write (`Player::step` + `write_goals`) | {} |",
         ours.cells()
     );
     println!(
-        "| armature: encode + write of the recorded goals (`ServoBus::sync_write_goals`) | {} |",
+        "| armature: encode + write of the recorded goals (`SerialBus::write_goals`) | {} |",
         replay.cells()
     );
     if let Some(r) = &sdk_info {
@@ -625,7 +625,7 @@ fn main() -> anyhow::Result<()> {
     println!("| sender | bytes/frame, sender's count | bytes/frame, far end | minimal Sync Write (14 + 5n) | efficiency |");
     println!("| --- | ---: | ---: | ---: | ---: |");
     println!(
-        "| armature | {:.2} (`ServoBus::sync_write_bytes`) | {:.2} | {minimal} | {:.2} |",
+        "| armature | {:.2} (`SerialBus::counters`) | {:.2} | {minimal} | {:.2} |",
         per(ours_counted, far_frames),
         per(far_ours, far_frames),
         minimal as f64 / per(far_ours, far_frames)

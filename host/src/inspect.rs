@@ -208,15 +208,14 @@ pub fn compute(
         })
         .collect();
     let servos = rig
-        .servos
-        .iter()
+        .servos()
         .map(|s| {
-            let local = &state.local().spatial_poses[s.spec.joint.get()];
+            let local = &state.local().spatial_poses[s.spec.joint().get()];
             let angle_deg = s.spec.angle_of(local);
             ServoReport {
                 id: s.id().get(),
-                joint: s.joint_name.clone(),
-                channel: s.spec.axis.channel_name().to_string(),
+                joint: s.joint_name.to_string(),
+                channel: s.spec.axis().channel_name().to_string(),
                 angle: unit.from_degrees(decimal(angle_deg)),
                 goal_ticks: s.spec.goal_ticks(angle_deg).map_or(0, |t| t.0),
             }

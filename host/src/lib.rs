@@ -5,11 +5,42 @@
 #![forbid(unsafe_code)]
 
 pub mod bus;
+pub mod cli;
+pub mod csv_log;
 pub mod inspect;
+pub mod mock_bus;
 pub mod ports;
 pub mod progress;
 pub mod render;
 pub mod rig;
+pub mod signals;
 pub mod stream;
 pub mod view;
 pub mod virtual_bus;
+
+/// An error and its causes on one line, "what: why: why", each cause once: a cause whose
+/// words the line already holds (an error that prints its source itself) is left out.
+pub fn error_text(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut chain = Vec::new();
+    let mut next = Some(e);
+    while let Some(err) = next {
+        chain.push(err.to_string());
+        next = err.source();
+    }
+    join_causes(chain)
+}
+
+/// [`error_text`] for an error given as its chain of messages, outermost first.
+pub fn join_causes(chain: impl IntoIterator<Item = String>) -> String {
+    let mut out = String::new();
+    for text in chain {
+        if text.is_empty() || out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
+}

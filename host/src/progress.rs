@@ -2,7 +2,7 @@
 //! achieved rate and the live tracking error, and the summary printed at the end.
 
 use crate::stream::{FrameReport, StopReason, Summary};
-use armature_core::servo::TICKS_PER_TURN;
+use armature_core::servo::Ticks;
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// A progress bar for `frames` frames, drawn on standard error (hidden when it is not a
@@ -17,8 +17,8 @@ pub fn bar(frames: u64) -> ProgressBar {
     bar
 }
 
-fn ticks_to_deg(t: i32) -> f64 {
-    f64::from(t) * 360.0 / f64::from(TICKS_PER_TURN)
+fn ticks_to_deg(t: u32) -> f64 {
+    f64::from(t) * 360.0 / f64::from(Ticks::PER_TURN)
 }
 
 /// Moves the bar to a frame.
@@ -43,12 +43,21 @@ pub fn minimal_sync_write_bytes(servos: usize) -> u64 {
     14 + 5 * servos as u64
 }
 
+/// Bytes the bus carried during a stream, for the wire-efficiency line.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WireBytes {
+    /// Instruction bytes written, every kind.
+    pub written: u64,
+    /// Bytes of the Sync Write frames alone.
+    pub sync_write: u64,
+}
+
 /// The summary printed after a stream.
-pub fn summary_text(s: &Summary, servos: usize) -> String {
+pub fn summary_text(s: &Summary, servos: usize, wire: WireBytes) -> String {
     let how = match &s.reason {
         StopReason::Finished => "done".to_string(),
-        StopReason::Interrupted => "interrupted".to_string(),
-        StopReason::Fault(e) => format!("stopped by a fault ({e})"),
+        StopReason::Signal(sig) => format!("stopped by {}", sig.name()),
+        StopReason::Fault(_) => "stopped by a fault".to_string(),
     };
     let track = match (s.last_tracking_error_ticks, s.max_tracking_error_ticks) {
         (Some(l), Some(m)) => format!(
@@ -59,15 +68,23 @@ pub fn summary_text(s: &Summary, servos: usize) -> String {
         _ => "tracking error not measured".to_string(),
     };
     let per_frame = if s.frames_sent > 0 {
-        s.sync_write_bytes as f64 / s.frames_sent as f64
+        wire.sync_write as f64 / s.frames_sent as f64
     } else {
         0.0
     };
     let minimal = minimal_sync_write_bytes(servos);
+    let g = &s.goals;
+    let mut eased = String::new();
+    if g.outside > 0 {
+        eased = format!(
+            ", outside the limits while easing in for {} frames",
+            g.outside
+        );
+    }
     format!(
-        "armature: {how}: {} of {} frames in {:.2} s ({:.1} Hz achieved, {} late)\n\
-         armature: {track}\n\
-         armature: goals clamped to limits in {} frames, step-limited in {} frames\n\
+        "armature: {how}: {} of {} frames in {:.2} s ({:.1} Hz achieved, {} late, {} dropped)\n\
+         armature: {track}; {} reads, {} replies missed\n\
+         armature: goals clamped to limits in {} frames, step-limited in {} frames, held in {} frames{eased}\n\
          armature: Sync Write {per_frame:.1} bytes per frame, {:.2} x the minimal {minimal} for {servos} servos; {} bytes sent in all\n\
          armature: {}",
         s.frames_sent,
@@ -75,10 +92,14 @@ pub fn summary_text(s: &Summary, servos: usize) -> String {
         s.elapsed.as_secs_f64(),
         s.achieved_hz,
         s.late_frames,
-        s.limited_frames,
-        s.slewed_frames,
+        s.frames_dropped,
+        s.reads,
+        s.missed_replies,
+        g.limited,
+        g.slewed,
+        g.held,
         per_frame / minimal as f64,
-        s.bytes_written,
-        s.exit_policy
+        wire.written,
+        s.exit_policy.text
     )
 }

@@ -8,6 +8,7 @@
 //! border, a title line, and room for names when they are shown. Bones and joints are drawn
 //! far to near, so the near side of the figure covers the far side.
 
+use crate::cli::PictureFormat;
 use crate::inspect::{self, PoseChoice, PoseError};
 use crate::rig::Rig;
 use crate::view::projection::{Bounds, DepthCue, Projection, ViewDir, Viewport, YAxis};
@@ -41,32 +42,13 @@ pub enum RenderError {
     #[error("cannot encode the PNG: {0}")]
     Png(String),
     /// The file could not be written.
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write {}", path.display())]
     Write {
         /// The file.
         path: PathBuf,
         /// Why.
         source: std::io::Error,
     },
-}
-
-/// The file format, from the output's extension.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Format {
-    /// Scalable vector graphics (the default for any other name).
-    Svg,
-    /// A PNG image.
-    Png,
-}
-
-impl Format {
-    /// PNG for names ending in `.png` (any case), SVG otherwise.
-    pub fn of_path(path: &Path) -> Format {
-        match path.extension().and_then(|e| e.to_str()) {
-            Some(e) if e.eq_ignore_ascii_case("png") => Format::Png,
-            _ => Format::Svg,
-        }
-    }
 }
 
 /// The size of a picture and where its figure goes.
@@ -296,11 +278,12 @@ pub fn render(
     view: ViewDir,
     names: bool,
     out: &Path,
+    format: PictureFormat,
 ) -> Result<Picture, RenderError> {
     let picture = svg(rig, choice, view, names)?;
-    let bytes = match Format::of_path(out) {
-        Format::Svg => picture.svg.clone().into_bytes(),
-        Format::Png => png(&picture.svg)?,
+    let bytes = match format {
+        PictureFormat::Svg => picture.svg.clone().into_bytes(),
+        PictureFormat::Png => png(&picture.svg)?,
     };
     std::fs::write(out, bytes).map_err(|source| RenderError::Write {
         path: out.to_path_buf(),
@@ -312,14 +295,6 @@ pub fn render(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn formats_follow_the_extension() {
-        assert_eq!(Format::of_path(Path::new("a.png")), Format::Png);
-        assert_eq!(Format::of_path(Path::new("a.PNG")), Format::Png);
-        assert_eq!(Format::of_path(Path::new("a.svg")), Format::Svg);
-        assert_eq!(Format::of_path(Path::new("a")), Format::Svg);
-    }
 
     #[test]
     fn text_is_escaped() {

@@ -13,9 +13,12 @@ use armature_core::clip::{
 };
 use armature_core::dynamixel::ServoId;
 use armature_core::hierarchy::{Hierarchy, NodeIndex, NAME_CAPACITY};
+use armature_core::playback::RigRef;
 use armature_core::pool::{HierarchicalPosePool, PoseIndex};
 use armature_core::pose::{Channels, EulerOrder, SpatialPose};
-use armature_core::servo::{Direction, RotationAxis, ServoMap, ServoSpec, TickRange};
+use armature_core::servo::{
+    Direction, Limit, RotationAxis, ServoError, ServoMap, ServoSpec, TickRange,
+};
 use serde::Deserialize;
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
@@ -99,23 +102,27 @@ pub enum RigError {
     },
 }
 
-/// One servo of a loaded rig: the core mapping plus what the host needs to check the bus.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RigServo {
+/// One servo of a loaded rig as the host sees it: core's mapping, with its model and its
+/// joint's name looked up (a view over [`Rig::servo_map`], not a copy).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigServo<'r> {
     /// The mapping (ID, joint, channel, direction, zero, limits), angles in degrees.
-    pub spec: ServoSpec,
+    pub spec: &'r ServoSpec,
     /// The servo's model.
     pub model: &'static Model,
     /// The joint's name.
-    pub joint_name: String,
+    pub joint_name: &'r str,
 }
 
-impl RigServo {
+impl RigServo<'_> {
     /// The bus ID.
     pub fn id(&self) -> ServoId {
-        self.spec.id
+        self.spec.id()
     }
 }
+
+/// The core playback view of a host rig, at the host's capacities.
+pub type PlaybackRig<'r> = RigRef<'r, MAX_JOINTS, MAX_POSES, MAX_KEYFRAMES, MAX_CLIPS, MAX_SERVOS>;
 
 /// A rig loaded from a file (or a built-in one), ready to animate.
 pub struct Rig {
@@ -135,8 +142,6 @@ pub struct Rig {
     /// The clips over their keyframes.
     pub clips: ClipPool<'static, MAX_KEYFRAMES, MAX_CLIPS>,
     /// The servos in file order.
-    pub servos: Vec<RigServo>,
-    /// The same servos as a core servo map (same order).
     pub servo_map: ServoMap<MAX_SERVOS>,
     /// Bus rate, bits per second.
     pub baud: u32,
@@ -152,7 +157,7 @@ impl fmt::Debug for Rig {
             .field("joints", &self.hierarchy.count())
             .field("poses", &self.pose_names)
             .field("clips", &self.clips.count())
-            .field("servos", &self.servos.len())
+            .field("servos", &self.servo_map.len())
             .finish()
     }
 }
@@ -194,6 +199,36 @@ impl Rig {
             .collect()
     }
 
+    /// The servos in file order, each with its model and joint name.
+    pub fn servos(&self) -> impl ExactSizeIterator<Item = RigServo<'_>> + '_ {
+        let specs: Vec<&ServoSpec> = self.servo_map.iter().collect();
+        specs.into_iter().map(move |spec| RigServo {
+            spec,
+            // Every spec of a loaded rig was made from a known model; the fallback only
+            // keeps this total.
+            model: Model::from_number(spec.model_number()).unwrap_or(&ct::XM430_W350),
+            joint_name: self
+                .hierarchy
+                .node(spec.joint())
+                .map_or("?", |n| n.name.as_str()),
+        })
+    }
+
+    /// The servos' bus IDs, in file order.
+    pub fn servo_ids(&self) -> Vec<ServoId> {
+        self.servo_map.ids().collect()
+    }
+
+    /// What core's player reads of this rig.
+    pub fn playback(&self) -> PlaybackRig<'_> {
+        RigRef {
+            pool: &self.pool,
+            clips: &self.clips,
+            servos: &self.servo_map,
+            max_step_ticks: self.max_step_ticks,
+        }
+    }
+
     /// The joint names, in hierarchy order.
     pub fn joint_names(&self) -> Vec<String> {
         self.hierarchy
@@ -202,12 +237,6 @@ impl Rig {
             .map(|n| n.name.as_str().to_string())
             .collect()
     }
-}
-
-/// The goal range of a model in position mode: one turn, 0..=4095, on every X-series model
-/// the project supports.
-pub fn position_range(_model: &Model) -> TickRange {
-    TickRange::POSITION_MODE
 }
 
 // ----- the file's shape -------------------------------------------------------------------
@@ -311,6 +340,16 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
+/// A number for an error message: as written for ordinary magnitudes, in scientific
+/// notation for huge or tiny ones (so 1e300 is not printed as 301 digits).
+pub fn number(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 fn one_of(options: &[&str]) -> String {
     options
         .iter()
@@ -410,7 +449,7 @@ impl Loader<'_> {
             angle_unit,
         )?;
         let clips = self.clips(&file, &pose_names)?;
-        let (servos, servo_map) = self.servos(&file, &joint_index, &channels, angle_unit)?;
+        let servo_map = self.servos(&file, &joint_index, &channels, angle_unit)?;
 
         let baud = match file.bus.as_ref().and_then(|b| b.baud.as_ref()) {
             None => 1_000_000,
@@ -458,7 +497,6 @@ impl Loader<'_> {
             pool,
             pose_names,
             clips,
-            servos,
             servo_map,
             baud,
             max_step_ticks,
@@ -868,7 +906,7 @@ impl Loader<'_> {
         joint_index: &HashMap<String, NodeIndex>,
         channels: &[Channels],
         unit: AngleUnit,
-    ) -> Result<(Vec<RigServo>, ServoMap<MAX_SERVOS>), RigError> {
+    ) -> Result<ServoMap<MAX_SERVOS>, RigError> {
         if file.servos.len() > MAX_SERVOS {
             return Err(self.err(
                 file.servos[MAX_SERVOS].id.span(),
@@ -878,7 +916,6 @@ impl Loader<'_> {
                 ),
             ));
         }
-        let mut out = Vec::new();
         let mut map = ServoMap::new();
         let mut seen: HashMap<u8, usize> = HashMap::new();
         for s in &file.servos {
@@ -892,7 +929,7 @@ impl Loader<'_> {
                         format!("servo ID {raw} is out of range (0..={})", ServoId::MAX),
                     )
                 })?;
-            if seen.insert(id.get(), out.len()).is_some() {
+            if seen.insert(id.get(), map.len()).is_some() {
                 return Err(self.err(s.id.span(), format!("duplicate servo ID {raw}")));
             }
             let model = Model::from_name(s.model.get_ref()).ok_or_else(|| {
@@ -957,46 +994,49 @@ impl Loader<'_> {
                     format!("servo {raw}: min limit {min} is above max limit {max}"),
                 ));
             }
-            let spec = ServoSpec {
+            let zero_deg = self.to_f32(
+                unit.to_degrees(zero),
+                s.zero_tick_angle.span(),
+                "zero_tick_angle",
+            )?;
+            let min_deg = self.to_f32(unit.to_degrees(min), s.min.span(), "min")?;
+            let max_deg = self.to_f32(unit.to_degrees(max), s.max.span(), "max")?;
+            let range = TickRange::POSITION_MODE;
+            let spec = ServoSpec::new(
                 id,
-                model_number: model.number,
+                model.number,
                 joint,
                 axis,
                 direction,
-                zero_tick_angle_deg: self.to_f32(
-                    unit.to_degrees(zero),
-                    s.zero_tick_angle.span(),
-                    "zero_tick_angle",
-                )?,
-                min_deg: self.to_f32(unit.to_degrees(min), s.min.span(), "min")?,
-                max_deg: self.to_f32(unit.to_degrees(max), s.max.span(), "max")?,
-            };
-            map.push(spec, position_range(model), channels.len())
-                .map_err(|e| {
-                    let span = match e {
-                        armature_core::servo::ServoError::LimitOutsideRange {
-                            limit_deg, ..
-                        } if (limit_deg - spec.max_deg).abs() < f32::EPSILON => s.max.span(),
-                        armature_core::servo::ServoError::LimitOutsideRange { .. } => s.min.span(),
-                        _ => s.id.span(),
+                zero_deg,
+                min_deg,
+                max_deg,
+            )
+            .map_err(|e| match e {
+                ServoError::LimitOutsideRange { limit, ticks, .. } => {
+                    let (span, value) = match limit {
+                        Limit::Min => (s.min.span(), min),
+                        Limit::Max => (s.max.span(), max),
                     };
                     self.err(
                         span,
                         format!(
-                            "{e} ({} accepts ticks {}..={} in position mode)",
-                            model.name,
-                            position_range(model).min,
-                            position_range(model).max
+                            "servo {raw}: the {} limit {} {} is tick {ticks} (zero_tick_angle \
+                             {}), outside the servo's range {range} in position mode ({})",
+                            limit.name(),
+                            number(value),
+                            unit.name(),
+                            number(zero),
+                            model.name
                         ),
                     )
-                })?;
-            out.push(RigServo {
-                spec,
-                model,
-                joint_name: jname.clone(),
-            });
+                }
+                other => self.err(s.id.span(), format!("servo {raw}: {other}")),
+            })?;
+            map.push(spec, channels.len())
+                .map_err(|e| self.err(s.id.span(), format!("servo {raw}: {e}")))?;
         }
-        Ok((out, map))
+        Ok(map)
     }
 }
 

@@ -1,25 +1,41 @@
-//! Streaming a clip to servos: the pre-flight checks (every servo present, right model,
-//! position mode, torque on), the fixed-rate loop on absolute deadlines (clip controller ->
-//! four-phase update -> goal ticks clamped to limits and step -> one Sync Write; every few
-//! ticks a Sync Read of Present Position for the tracking error), and the exit policy.
+//! Streaming a clip to servos, written against core's [`ServoBus`] boundary: the pre-flight
+//! checks, the fixed-rate loop that drives core's [`Player`], and the exit policy.
 //!
-//! The goal computation ([`Animator`]) is separate from the bus, so the viewer, tests and
-//! benchmarks drive it the same way.
+//! Before torque goes on, every servo is pinged, its model and operating mode checked and
+//! its present position read; a servo outside its joint limits is reported (or refused);
+//! then one Sync Write sets every Goal Position to the present position, so that enabling
+//! torque moves nothing.
+//!
+//! Each frame is due on an absolute deadline (start + k periods). The player's goals go out
+//! as one Sync Write at the deadline. When the loop falls behind, it skips to the current
+//! deadline: the frames it missed are dropped (counted), the clip is stepped by all the time
+//! that passed, and one frame is sent, whose goals move at most one step. Feedback is best
+//! effort: a Sync Read of present positions is requested after the Sync Write and its
+//! replies are collected until just before the next deadline, never later; a servo whose
+//! reads fail `max_missed_reads` times in a row ends the stream. Sleeps wake at once on
+//! SIGINT, SIGTERM and SIGHUP. Whatever ends the stream, the exit policy runs before
+//! [`stream`] returns.
 
-use crate::bus::{BusError, ServoBus};
+use crate::bus::BusError;
+use crate::csv_log::{CsvLog, LogError};
 use crate::rig::{Rig, MAX_CLIPS, MAX_JOINTS, MAX_KEYFRAMES, MAX_SERVOS};
-use armature_core::clip::{ClipController, ClipError, ClipIndex};
-use armature_core::dynamixel::{control_table as ct, ServoId};
-use armature_core::pose::SpatialPose;
-use armature_core::servo::{GoalFlags, GoalShaper, Ticks};
-use armature_core::state::{HierarchyState, InterpolationMode, StateError};
-use std::io::Write;
-use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
+use crate::signals::{Signal, Stop};
+use armature_core::clip::ClipIndex;
+use armature_core::dynamixel::bus::{Micros, ReadFault, Reading, ServoBus};
+use armature_core::dynamixel::ServoId;
+use armature_core::playback::{GoalCounts, GoalStage, PlaybackError, Player};
+use armature_core::servo::Ticks;
+use armature_core::state::InterpolationMode;
 use std::time::{Duration, Instant};
 
-/// Operating modes in which Goal Position moves the servo (position, extended position).
-pub const POSITION_MODES: [u8; 2] = [3, 4];
+/// Position mode, the operating mode goals are streamed in.
+pub const POSITION_MODE: u8 = 3;
+
+/// The bus every streaming function talks to.
+pub type Bus<'b> = dyn ServoBus<Error = BusError> + 'b;
+
+/// The player at the host rig's capacities.
+pub type HostPlayer<'r> = Player<'r, MAX_JOINTS, MAX_KEYFRAMES, MAX_CLIPS, MAX_SERVOS>;
 
 /// What happens to torque when streaming ends, whatever the reason.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -42,12 +58,15 @@ pub enum PlayLength {
     Frames(u64),
 }
 
+/// The most frames one stream may plan: a day at the highest rate.
+pub const MAX_FRAMES: u64 = 10_000 * 86_400;
+
 /// Everything `play` needs besides the rig and the bus.
 #[derive(Clone, Debug)]
 pub struct PlayOptions {
     /// The clip to play.
     pub clip: ClipIndex,
-    /// Frames per second.
+    /// Frames per second (checked by the caller: finite, 0.1..=10000).
     pub rate_hz: f64,
     /// How long.
     pub length: PlayLength,
@@ -55,68 +74,91 @@ pub struct PlayOptions {
     pub interpolation: InterpolationMode,
     /// Torque policy at the end.
     pub on_exit: OnExit,
-    /// Where to write one CSV row per frame.
-    pub log: Option<PathBuf>,
-    /// A Sync Read of Present Position every this many frames (0: never).
+    /// A Sync Read of Present Position every this many frames sent (0: never).
     pub read_every: u32,
+    /// Consecutive failed reads of one servo that end the stream (at least 1).
+    pub max_missed_reads: u32,
     /// Skip sleeping between frames (tests and benchmarks that want the frames, not the
-    /// timing); deadlines are still recorded.
+    /// timing); frames are then never late and never dropped.
     pub free_run: bool,
 }
 
 /// Why a stream could not start or did not finish.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum StreamError {
     /// Servos named by the rig did not answer.
     #[error("servos not found on the bus: {} (check power, wiring, IDs and baud rate; `armature scan` lists what answers)", list_ids(.0))]
-    Missing(Vec<u8>),
+    Missing(Vec<ServoId>),
     /// A servo is of another model than the rig says.
     #[error("servo {id}: the rig says {expected}, the servo reports model number {found}")]
     WrongModel {
         /// The servo.
-        id: u8,
+        id: ServoId,
         /// What the rig names.
-        expected: String,
+        expected: &'static str,
         /// What it answered.
         found: u16,
     },
-    /// A servo is not in a mode where goal positions move it.
+    /// A servo is not in position mode.
     #[error(
-        "servo {id}: operating mode is {mode} ({}), but streaming needs position mode (3) or \
-         extended position mode (4); set it with torque off, e.g. in ROBOTIS' Dynamixel Wizard, \
-         by writing 3 to address 11",
-        mode_name(*mode)
+        "servo {id}: operating mode is {mode} ({}), but armature streams in position mode (3) \
+         only{}; set it with torque off, e.g. in ROBOTIS' Dynamixel Wizard, by writing 3 to \
+         address 11",
+        mode_name(*mode),
+        if *mode == 4 { " (multi-turn goals are not supported)" } else { "" }
     )]
     WrongMode {
         /// The servo.
-        id: u8,
+        id: ServoId,
         /// Its mode.
         mode: u8,
+    },
+    /// Servos stand outside their joint limits and `--refuse-outside-limits` was given.
+    #[error("{} (--refuse-outside-limits: nothing was moved)", .0.join("; "))]
+    OutsideLimits(Vec<String>),
+    /// A servo's reads failed too many times in a row.
+    #[error("{}; stopping", describe_missed(.servos, *.reads))]
+    ReadsMissed {
+        /// The servos, each with its last fault.
+        servos: Vec<(ServoId, ReadFault)>,
+        /// The reads in a row.
+        reads: u32,
     },
     /// The bus failed.
     #[error(transparent)]
     Bus(#[from] BusError),
-    /// The animation failed (should not happen with a validated rig).
-    #[error("animation: {0}")]
-    Animation(String),
+    /// The player refused (cannot happen with a validated rig and options).
+    #[error("playback")]
+    Playback(#[from] PlaybackError),
     /// The CSV log could not be written.
-    #[error("cannot write the log {path}: {source}")]
-    Log {
-        /// The log file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Log(#[from] LogError),
+    /// Standard output could not be written (a closed pipe, a full disk).
+    #[error("cannot write to standard output")]
+    Output(#[source] std::io::Error),
+    /// The length asked for comes to more frames than one stream may plan.
+    #[error("{0} frames is more than one stream may send ({MAX_FRAMES}); ask for less")]
+    TooLong(f64),
 }
 
-fn list_ids(ids: &[u8]) -> String {
+fn list_ids(ids: &[ServoId]) -> String {
     ids.iter()
         .map(|i| i.to_string())
         .collect::<Vec<_>>()
         .join(", ")
 }
 
-fn mode_name(mode: u8) -> &'static str {
+fn describe_missed(servos: &[(ServoId, ReadFault)], reads: u32) -> String {
+    servos
+        .iter()
+        .map(|(id, f)| format!("servo {id}: {f} to {reads} reads in a row"))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// The operating mode's name.
+pub fn mode_name(mode: u8) -> &'static str {
     match mode {
         0 => "current",
         1 => "velocity",
@@ -128,168 +170,28 @@ fn mode_name(mode: u8) -> &'static str {
     }
 }
 
-impl From<ClipError> for StreamError {
-    fn from(e: ClipError) -> Self {
-        StreamError::Animation(e.to_string())
-    }
-}
-
-impl From<StateError> for StreamError {
-    fn from(e: StateError) -> Self {
-        StreamError::Animation(e.to_string())
-    }
-}
-
-/// Goals from poses, for every servo of a rig: clamped to the joint limits and to the rig's
-/// maximum step per frame (core's [`GoalShaper`]), and sent as one Sync Write. Both `play`
-/// and the viewer stream through this, so the same limits apply everywhere.
-pub struct GoalStream {
-    shaper: GoalShaper<MAX_SERVOS>,
-    ids: Vec<ServoId>,
-    goals: Vec<Ticks>,
-    pairs: Vec<(ServoId, Ticks)>,
-}
-
-impl GoalStream {
-    /// A stream for `rig`'s servos, with no previous goals.
-    pub fn new(rig: &Rig) -> GoalStream {
-        let ids: Vec<ServoId> = rig.servos.iter().map(|s| s.id()).collect();
-        GoalStream {
-            shaper: GoalShaper::new(rig.max_step_ticks),
-            goals: Vec::with_capacity(ids.len()),
-            pairs: Vec::with_capacity(ids.len()),
-            ids,
-        }
-    }
-
-    /// Starts the step limiter from the servos' present positions (rig order), so even the
-    /// first goal moves at most one step.
-    pub fn start_from(&mut self, present: &[Ticks]) {
-        self.shaper.start_from(present);
-    }
-
-    /// The servo IDs, in rig order.
-    pub fn ids(&self) -> &[ServoId] {
-        &self.ids
-    }
-
-    /// The goals of the last [`GoalStream::goals_for`] (rig order).
-    pub fn goals(&self) -> &[Ticks] {
-        &self.goals
-    }
-
-    /// Goals for a local-space pose (indexed by joint); returns what the shaper did.
-    pub fn goals_for(&mut self, rig: &Rig, local: &[SpatialPose]) -> GoalFlags {
-        self.goals.clear();
-        self.goals.resize(rig.servo_map.len(), Ticks(0));
-        let (_, flags) = self.shaper.frame(&rig.servo_map, local, &mut self.goals);
-        flags
-    }
-
-    /// Sends the goals of the last [`GoalStream::goals_for`] as one Sync Write.
-    pub fn send(&mut self, bus: &mut ServoBus) -> Result<(), BusError> {
-        self.pairs.clear();
-        self.pairs
-            .extend(self.ids.iter().copied().zip(self.goals.iter().copied()));
-        bus.sync_write_goals(&self.pairs)
-    }
-}
-
-/// The animation side of streaming: a clip controller and a hierarchy state advanced one
-/// fixed time step per frame, feeding a [`GoalStream`]. Frame 0 is the clip at time 0; each
-/// later frame first advances the controller by one period.
-pub struct Animator<'r> {
-    rig: &'r Rig,
-    controller: ClipController<'r, MAX_KEYFRAMES, MAX_CLIPS>,
-    state: HierarchyState<'static, MAX_JOINTS>,
-    goals: GoalStream,
-    mode: InterpolationMode,
-    period_s: f32,
-    frame: u64,
-}
-
-impl<'r> Animator<'r> {
-    /// An animator at the start of `clip`.
-    pub fn new(
-        rig: &'r Rig,
-        clip: ClipIndex,
-        rate_hz: f64,
-        mode: InterpolationMode,
-    ) -> Result<Animator<'r>, StreamError> {
-        let controller = ClipController::new("play", &rig.clips, clip)?;
-        Ok(Animator {
-            rig,
-            controller,
-            state: HierarchyState::new(rig.hierarchy),
-            goals: GoalStream::new(rig),
-            mode,
-            period_s: (1.0 / rate_hz) as f32,
-            frame: 0,
-        })
-    }
-
-    /// Starts the step limiter from the servos' present positions (rig order).
-    pub fn start_from(&mut self, present: &[Ticks]) {
-        self.goals.start_from(present);
-    }
-
-    /// The clip controller.
-    pub fn controller(&self) -> &ClipController<'r, MAX_KEYFRAMES, MAX_CLIPS> {
-        &self.controller
-    }
-
-    /// The hierarchy state after the last frame.
-    pub fn state(&self) -> &HierarchyState<'static, MAX_JOINTS> {
-        &self.state
-    }
-
-    /// The last frame's goals (rig order).
-    pub fn goals(&self) -> &[Ticks] {
-        self.goals.goals()
-    }
-
-    /// The goal stream (its goals are the last frame's).
-    pub fn goal_stream(&mut self) -> &mut GoalStream {
-        &mut self.goals
-    }
-
-    /// Computes the next frame's goals (see [`GoalStream::goals`]) and says what the shaper
-    /// did to them.
-    pub fn next_frame(&mut self) -> Result<GoalFlags, StreamError> {
-        if self.frame > 0 {
-            self.controller.update(self.period_s)?;
-        }
-        self.frame += 1;
-        self.state
-            .update(&self.rig.pool, self.controller.interpolation(self.mode))?;
-        Ok(self
-            .goals
-            .goals_for(self.rig, self.state.local().spatial_poses))
-    }
-}
-
 /// What one streamed frame looked like (for the progress display and tests).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrameReport {
-    /// Frame number from 0.
+    /// The frame's index: its deadline's number, from 0.
     pub frame: u64,
     /// Total frames planned.
     pub frames: u64,
     /// Animation time of the frame, seconds.
     pub time_s: f64,
-    /// Frames per second achieved so far.
+    /// Frames per second sent so far.
     pub achieved_hz: f64,
-    /// Largest |goal - present| of the last Sync Read, ticks.
-    pub tracking_error_ticks: Option<i32>,
+    /// Largest |goal - present| of the last answered read, ticks.
+    pub tracking_error_ticks: Option<u32>,
 }
 
 /// How a stream ended.
 #[derive(Debug)]
 pub enum StopReason {
-    /// Every planned frame was sent.
+    /// Every planned frame was sent (or dropped for lateness).
     Finished,
-    /// The stop flag was raised (Ctrl-C).
-    Interrupted,
+    /// A signal asked to stop.
+    Signal(Signal),
     /// A fault ended it.
     Fault(StreamError),
 }
@@ -303,306 +205,446 @@ pub struct Summary {
     pub frames_sent: u64,
     /// Frames planned.
     pub frames_planned: u64,
+    /// Frames skipped because the loop fell behind their deadlines.
+    pub frames_dropped: u64,
     /// Wall time from the first frame to the last.
     pub elapsed: Duration,
-    /// Frames per second achieved.
+    /// Frames per second sent.
     pub achieved_hz: f64,
     /// Frames sent after their deadline by more than half a period.
     pub late_frames: u64,
     /// Send instants relative to the first frame, seconds (for period statistics).
     pub send_times_s: Vec<f64>,
-    /// Frames in which at least one goal was clamped to a joint limit.
-    pub limited_frames: u64,
-    /// Frames in which at least one goal was cut to the maximum step.
-    pub slewed_frames: u64,
-    /// Tracking error of the last Sync Read, ticks.
-    pub last_tracking_error_ticks: Option<i32>,
+    /// What the goal shaper did, frame by frame.
+    pub goals: GoalCounts,
+    /// Sync Reads requested.
+    pub reads: u64,
+    /// Servo replies that did not come, or came garbled, summed over reads and servos.
+    pub missed_replies: u64,
+    /// Tracking error of the last answered read, ticks.
+    pub last_tracking_error_ticks: Option<u32>,
     /// Largest tracking error seen, ticks.
-    pub max_tracking_error_ticks: Option<i32>,
+    pub max_tracking_error_ticks: Option<u32>,
     /// The goals of the last frame sent (map order).
     pub last_goals: Vec<Ticks>,
-    /// Instruction bytes written to the bus (Sync Writes, Sync Reads and everything else
-    /// during the stream).
-    pub bytes_written: u64,
-    /// Bytes of the Sync Write frames alone.
-    pub sync_write_bytes: u64,
-    /// What the exit policy did ("torque held", "torque released", or why it could not).
-    pub exit_policy: String,
+    /// What the exit policy did.
+    pub exit_policy: ExitPolicyReport,
 }
 
-/// Checks the bus against the rig and enables torque: every servo answers, is the right
-/// model and in position mode. Returns the present positions (map order).
-pub fn preflight(bus: &mut ServoBus, rig: &Rig) -> Result<Vec<Ticks>, StreamError> {
+/// Checks the bus against the rig: every servo answers, is the right model and in
+/// position mode. Returns the present positions (map order). Changes nothing on the
+/// servos.
+pub fn check_servos(bus: &mut Bus<'_>, rig: &Rig) -> Result<Vec<Ticks>, StreamError> {
     let mut missing = Vec::new();
     let mut found = Vec::new();
-    for s in &rig.servos {
-        match bus.ping(s.id())? {
-            Some(p) => found.push((s, p)),
-            None => missing.push(s.id().get()),
+    for s in rig.servos() {
+        match bus.ping(s.id()) {
+            Ok(p) => found.push((s, p)),
+            Err(BusError::Timeout { .. }) => missing.push(s.id()),
+            Err(e) => return Err(e.into()),
         }
     }
     if !missing.is_empty() {
         return Err(StreamError::Missing(missing));
     }
     for (s, p) in &found {
-        if p.model_number != s.model.number.0 {
+        if p.model != s.model.number {
             return Err(StreamError::WrongModel {
-                id: s.id().get(),
-                expected: s.model.name.to_string(),
-                found: p.model_number,
+                id: s.id(),
+                expected: s.model.name,
+                found: p.model.0,
             });
         }
     }
-    for s in &rig.servos {
-        let mode = bus.read_u8(s.id(), ct::OPERATING_MODE)?;
-        if !POSITION_MODES.contains(&mode) {
-            return Err(StreamError::WrongMode {
-                id: s.id().get(),
-                mode,
-            });
+    for s in rig.servos() {
+        let mode = bus.operating_mode(s.id())?;
+        if mode != POSITION_MODE {
+            return Err(StreamError::WrongMode { id: s.id(), mode });
         }
     }
-    let mut present = Vec::with_capacity(rig.servos.len());
-    for s in &rig.servos {
-        bus.set_torque(s.id(), true)?;
-        present.push(Ticks(bus.read_u32(s.id(), ct::PRESENT_POSITION)? as i32));
+    let mut present = Vec::with_capacity(rig.servo_map.len());
+    for s in rig.servos() {
+        present.push(bus.present_position(s.id())?);
     }
     Ok(present)
 }
 
+/// One line per servo that stands outside its joint limits, saying how it will be brought
+/// in (empty when all are inside).
+pub fn outside_limits(rig: &Rig, present: &[Ticks]) -> Result<Vec<String>, StreamError> {
+    let mut stage = GoalStage::new(rig.max_step_ticks);
+    stage.start(&rig.servo_map, present)?;
+    Ok(stage
+        .outside_limits(&rig.servo_map)
+        .map(|o| {
+            let joint = rig
+                .hierarchy
+                .node(o.spec.joint())
+                .map_or("?", |n| n.name.as_str());
+            let rate = match rig.max_step_ticks {
+                Some(step) => format!("easing in at {step} ticks per frame"),
+                None => "moving there in one frame (the rig sets no max_step_ticks)".to_string(),
+            };
+            format!(
+                "servo {} starts outside {joint}'s limits (tick {}, limits {}..{}): {rate}",
+                o.spec.id(),
+                o.present,
+                o.limits.min,
+                o.limits.max
+            )
+        })
+        .collect())
+}
+
+/// Sets every Goal Position to the present position (one Sync Write), then turns torque on
+/// servo by servo, so that enabling torque moves nothing. On a failure, the servos already
+/// enabled are listed in the error's context by the caller's exit policy.
+pub fn enable_torque(bus: &mut Bus<'_>, rig: &Rig, present: &[Ticks]) -> Result<(), StreamError> {
+    let ids = rig.servo_ids();
+    bus.write_goals(&ids, present)?;
+    for id in ids {
+        bus.set_torque(id, true)?;
+    }
+    Ok(())
+}
+
+/// What the exit policy did.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ExitPolicyReport {
+    /// In words, for the terminal.
+    pub text: String,
+    /// True when every servo is as the policy says (false when some could not be reached).
+    pub reached_all: bool,
+}
+
 /// Applies the exit policy on every servo that still answers; says what it did.
-pub fn apply_exit_policy(bus: &mut ServoBus, rig: &Rig, on_exit: OnExit) -> String {
+pub fn apply_exit_policy(bus: &mut Bus<'_>, rig: &Rig, on_exit: OnExit) -> ExitPolicyReport {
     match on_exit {
-        OnExit::Hold => "torque held (servos keep the last goal)".to_string(),
+        OnExit::Hold => ExitPolicyReport {
+            text: "torque held (servos keep the last goal)".to_string(),
+            reached_all: true,
+        },
         OnExit::Release => {
-            let failed: Vec<String> = rig
-                .servos
-                .iter()
-                .filter_map(|s| bus.set_torque(s.id(), false).err().map(|e| e.to_string()))
-                .collect();
+            // Releasing is what keeps a faulty arm from fighting on, so a servo that did not
+            // acknowledge is tried again (each try already retries with a quiet time), while
+            // the bus may still be clearing after the fault.
+            let mut pending = rig.servo_ids();
+            let mut failed: Vec<String> = Vec::new();
+            for _ in 0..EXIT_POLICY_PASSES {
+                failed.clear();
+                pending.retain(|&id| match bus.set_torque(id, false) {
+                    Ok(()) => false,
+                    Err(e) => {
+                        failed.push(crate::error_text(&e));
+                        true
+                    }
+                });
+                if pending.is_empty() {
+                    break;
+                }
+            }
             if failed.is_empty() {
-                "torque released".to_string()
+                ExitPolicyReport {
+                    text: "torque released".to_string(),
+                    reached_all: true,
+                }
             } else {
-                format!(
-                    "torque released where the bus answered; failed: {}",
-                    failed.join("; ")
-                )
+                ExitPolicyReport {
+                    text: format!(
+                        "torque released where the bus answered; NOT released: {}",
+                        failed.join("; ")
+                    ),
+                    reached_all: false,
+                }
             }
         }
     }
 }
 
-/// Number of frames a play length comes to at `rate_hz` for `clip`.
-pub fn planned_frames(rig: &Rig, clip: ClipIndex, rate_hz: f64, length: PlayLength) -> u64 {
+/// How many times the exit policy goes over the servos that did not acknowledge.
+pub const EXIT_POLICY_PASSES: usize = 3;
+
+/// Number of frames a play length comes to at `rate_hz` for `clip`: the frame at time 0
+/// and one per period after it, up to and including the end.
+pub fn planned_frames(
+    rig: &Rig,
+    clip: ClipIndex,
+    rate_hz: f64,
+    length: PlayLength,
+) -> Result<u64, StreamError> {
     let seconds = match length {
-        PlayLength::Frames(n) => return n.max(1),
+        PlayLength::Frames(n) => return Ok(n.clamp(1, MAX_FRAMES)),
         PlayLength::Seconds(s) => s,
         PlayLength::Loops(n) => {
-            let d = rig.clips.clip(clip).map_or(0.0, |c| c.duration_s() as f64);
+            let d = rig
+                .clips
+                .clip(clip)
+                .map_or(0.0, |c| f64::from(c.duration_s()));
             d * f64::from(n)
         }
     };
-    ((seconds * rate_hz).round() as u64).max(1) + 1
+    let periods = (seconds * rate_hz).round();
+    if !(periods.is_finite() && periods >= 0.0 && periods < MAX_FRAMES as f64) {
+        return Err(StreamError::TooLong(periods));
+    }
+    Ok((periods as u64).max(1) + 1)
 }
 
-struct CsvLog {
-    out: std::io::BufWriter<std::fs::File>,
-    path: PathBuf,
+/// The instant of deadline `k`: `start + k / rate`.
+fn deadline(start: Instant, k: u64, rate_hz: f64) -> Instant {
+    // Frames are bounded by MAX_FRAMES and the rate by 0.1 Hz, so the offset fits a
+    // Duration; the fallback only keeps this total.
+    let offset = Duration::try_from_secs_f64(k as f64 / rate_hz).unwrap_or(Duration::MAX);
+    start.checked_add(offset).unwrap_or(start)
 }
 
-impl CsvLog {
-    fn create(path: &PathBuf, ids: &[ServoId]) -> Result<CsvLog, StreamError> {
-        let file = std::fs::File::create(path).map_err(|source| StreamError::Log {
-            path: path.clone(),
-            source,
-        })?;
-        let mut log = CsvLog {
-            out: std::io::BufWriter::new(file),
-            path: path.clone(),
-        };
-        let mut header = String::from("frame,time_s");
-        for id in ids {
-            header.push_str(&format!(",goal_{}", id.get()));
-        }
-        for id in ids {
-            header.push_str(&format!(",present_{}", id.get()));
-        }
-        log.line(&header)?;
-        Ok(log)
-    }
-
-    fn line(&mut self, s: &str) -> Result<(), StreamError> {
-        writeln!(self.out, "{s}").map_err(|source| StreamError::Log {
-            path: self.path.clone(),
-            source,
-        })
-    }
-
-    fn row(
-        &mut self,
-        frame: u64,
-        time_s: f64,
-        goals: &[Ticks],
-        present: Option<&[Ticks]>,
-        n: usize,
-    ) -> Result<(), StreamError> {
-        let mut s = format!("{frame},{time_s:.6}");
-        for g in goals {
-            s.push_str(&format!(",{}", g.0));
-        }
-        match present {
-            Some(p) => p.iter().for_each(|t| s.push_str(&format!(",{}", t.0))),
-            None => (0..n).for_each(|_| s.push(',')),
-        }
-        self.line(&s)
-    }
-
-    fn finish(mut self) -> Result<(), StreamError> {
-        self.out.flush().map_err(|source| StreamError::Log {
-            path: self.path.clone(),
-            source,
-        })
-    }
-}
-
-/// Streams the clip: call after [`preflight`] with its present positions. Never returns
-/// early on a fault: the reason is in the summary, after the exit policy was applied.
+/// Streams the clip: call after [`enable_torque`] with the present positions. Never
+/// returns early: whatever stops the stream is in the summary, after the exit policy ran.
+#[allow(clippy::too_many_arguments)]
 pub fn stream(
-    bus: &mut ServoBus,
+    bus: &mut Bus<'_>,
     rig: &Rig,
     opts: &PlayOptions,
     present: &[Ticks],
-    stop: &AtomicBool,
-    on_frame: &mut dyn FnMut(&FrameReport),
+    stop: &Stop,
+    log: Option<&mut CsvLog>,
+    on_frame: &mut dyn FnMut(&FrameReport) -> std::io::Result<()>,
 ) -> Summary {
-    let frames = planned_frames(rig, opts.clip, opts.rate_hz, opts.length);
-    let ids: Vec<ServoId> = rig.servos.iter().map(|s| s.id()).collect();
-    let start_bytes = bus.bytes_written();
-    let start_sync_write = bus.sync_write_bytes();
     let mut summary = Summary {
         reason: StopReason::Finished,
         frames_sent: 0,
-        frames_planned: frames,
+        frames_planned: 0,
+        frames_dropped: 0,
         elapsed: Duration::ZERO,
         achieved_hz: 0.0,
         late_frames: 0,
-        send_times_s: Vec::with_capacity(frames.min(1 << 20) as usize),
-        limited_frames: 0,
-        slewed_frames: 0,
+        send_times_s: Vec::new(),
+        goals: GoalCounts::default(),
+        reads: 0,
+        missed_replies: 0,
         last_tracking_error_ticks: None,
         max_tracking_error_ticks: None,
         last_goals: Vec::new(),
-        bytes_written: 0,
-        sync_write_bytes: 0,
-        exit_policy: String::new(),
+        exit_policy: ExitPolicyReport {
+            text: String::new(),
+            reached_all: true,
+        },
     };
-    let result = run_frames(
-        bus,
-        rig,
-        opts,
-        present,
-        stop,
-        on_frame,
-        frames,
-        &ids,
-        &mut summary,
-    );
+    let result = run_frames(bus, rig, opts, present, stop, log, on_frame, &mut summary);
     summary.reason = match result {
-        Ok(true) => StopReason::Finished,
-        Ok(false) => StopReason::Interrupted,
+        Ok(None) => StopReason::Finished,
+        Ok(Some(signal)) => StopReason::Signal(signal),
         Err(e) => StopReason::Fault(e),
     };
-    summary.bytes_written = bus.bytes_written() - start_bytes;
-    summary.sync_write_bytes = bus.sync_write_bytes() - start_sync_write;
-    if matches!(summary.reason, StopReason::Fault(_)) {
-        bus.settle_after_error();
-    }
     summary.exit_policy = apply_exit_policy(bus, rig, opts.on_exit);
     summary
 }
 
+/// The Sync Read in flight: its readings and the frame it belongs to.
+struct Feedback {
+    ids: Vec<ServoId>,
+    readings: Vec<Reading>,
+    goals: Vec<Ticks>,
+    missed_in_a_row: Vec<u32>,
+}
+
+impl Feedback {
+    fn id(&self, i: usize) -> ServoId {
+        self.ids.get(i).copied().unwrap_or(ServoId::BROADCAST)
+    }
+
+    /// Accounts for a read whose readings are all in: tracking error, misses in a row.
+    fn settle(
+        &mut self,
+        bus: &mut Bus<'_>,
+        max: u32,
+        summary: &mut Summary,
+    ) -> Result<(), StreamError> {
+        let mut err: Option<u32> = None;
+        let mut failing = Vec::new();
+        for (i, (r, goal)) in self.readings.iter().zip(&self.goals).enumerate() {
+            let Some(count) = self.missed_in_a_row.get_mut(i) else {
+                continue;
+            };
+            match *r {
+                Reading::Position(t) => {
+                    *count = 0;
+                    err = err.max(Some(goal.distance(t)));
+                }
+                Reading::Missed(ReadFault::Status(field)) if field.alert() => {
+                    // A hardware error shuts the servo down: say which one and stop now.
+                    let id = self.id(i);
+                    let hardware = bus.hardware_error(id).ok();
+                    return Err(StreamError::Bus(BusError::Status {
+                        id,
+                        error: field.error(),
+                        alert: true,
+                        hardware,
+                    }));
+                }
+                Reading::Missed(fault) => {
+                    *count = count.saturating_add(1);
+                    summary.missed_replies = summary.missed_replies.saturating_add(1);
+                    if *count >= max {
+                        failing.push((i, fault));
+                    }
+                }
+                Reading::Pending => {}
+            }
+        }
+        if err.is_some() {
+            summary.last_tracking_error_ticks = err;
+            summary.max_tracking_error_ticks = summary.max_tracking_error_ticks.max(err);
+        }
+        if !failing.is_empty() {
+            return Err(StreamError::ReadsMissed {
+                servos: failing.into_iter().map(|(i, f)| (self.id(i), f)).collect(),
+                reads: max,
+            });
+        }
+        Ok(())
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn run_frames(
-    bus: &mut ServoBus,
+    bus: &mut Bus<'_>,
     rig: &Rig,
     opts: &PlayOptions,
     present: &[Ticks],
-    stop: &AtomicBool,
-    on_frame: &mut dyn FnMut(&FrameReport),
-    frames: u64,
-    ids: &[ServoId],
+    stop: &Stop,
+    mut log: Option<&mut CsvLog>,
+    on_frame: &mut dyn FnMut(&FrameReport) -> std::io::Result<()>,
     summary: &mut Summary,
-) -> Result<bool, StreamError> {
-    let mut animator = Animator::new(rig, opts.clip, opts.rate_hz, opts.interpolation)?;
-    animator.start_from(present);
-    let mut log = match &opts.log {
-        Some(p) => Some(CsvLog::create(p, ids)?),
-        None => None,
+) -> Result<Option<Signal>, StreamError> {
+    let frames = planned_frames(rig, opts.clip, opts.rate_hz, opts.length)?;
+    summary.frames_planned = frames;
+    let playback = rig.playback();
+    let mut player = HostPlayer::new(&playback, opts.clip, opts.interpolation)?;
+    player.start(&playback, present)?;
+    let ids = rig.servo_ids();
+    let rate = opts.rate_hz;
+    let period_s = (1.0 / rate) as f32;
+    let period = Duration::from_secs_f64(1.0 / rate);
+    // Replies are collected until this long before the next deadline: room to make the next
+    // frame and wake from the sleep in time.
+    let guard = (period / 10).min(Duration::from_millis(1));
+    let max_missed = opts.max_missed_reads.max(1);
+    let mut feedback = Feedback {
+        readings: vec![Reading::Pending; ids.len()],
+        goals: Vec::new(),
+        missed_in_a_row: vec![0; ids.len()],
+        ids: ids.clone(),
     };
-    let period = Duration::from_secs_f64(1.0 / opts.rate_hz);
+    summary.send_times_s.reserve(frames.min(1 << 20) as usize);
     let start = Instant::now();
-    for frame in 0..frames {
-        if stop.load(Ordering::SeqCst) {
-            return Ok(false);
+    let mut k: u64 = 0;
+    let mut stepped_to: u64 = 0;
+    loop {
+        if let Some(signal) = stop.signal() {
+            return Ok(Some(signal));
         }
-        let flags = animator.next_frame()?;
-        // Absolute deadlines: frame k is due at start + k periods, so lateness never adds up.
-        let deadline = start + period.mul_f64(frame as f64);
+        let dt = (k - stepped_to) as f32 * period_s;
+        stepped_to = k;
+        player.step(&playback, dt)?;
+        let due = deadline(start, k, rate);
         if !opts.free_run {
-            let now = Instant::now();
-            if deadline > now {
-                std::thread::sleep(deadline - now);
+            if let Some(signal) = stop.sleep_until(due) {
+                return Ok(Some(signal));
             }
         }
         let sent_at = Instant::now();
-        if sent_at.saturating_duration_since(deadline) > period / 2 {
+        if !opts.free_run && sent_at.saturating_duration_since(due) > period / 2 {
             summary.late_frames += 1;
         }
-        animator.goal_stream().send(bus)?;
-        let goals = animator.goals();
+        bus.write_goals(&ids, player.goals())?;
         summary.frames_sent += 1;
-        summary
-            .send_times_s
-            .push(sent_at.duration_since(start).as_secs_f64());
-        summary.limited_frames += u64::from(flags.limited);
-        summary.slewed_frames += u64::from(flags.slewed);
-        summary.last_goals.clear();
-        summary.last_goals.extend_from_slice(goals);
-
-        let mut read = None;
-        if opts.read_every > 0 && frame % u64::from(opts.read_every) == 0 {
-            let p = bus.sync_read_present_retrying(ids)?;
-            let present: Vec<Ticks> = p.iter().map(|(_, t)| *t).collect();
-            let err = goals
-                .iter()
-                .zip(&present)
-                .map(|(g, t)| (g.0 - t.0).abs())
-                .max();
-            summary.last_tracking_error_ticks = err;
-            summary.max_tracking_error_ticks = summary.max_tracking_error_ticks.max(err);
-            read = Some(present);
-        }
-        let time_s = frame as f64 / opts.rate_hz;
-        if let Some(log) = log.as_mut() {
-            log.row(frame, time_s, goals, read.as_deref(), ids.len())?;
-        }
+        summary.goals = player.stage().counts();
         let elapsed = sent_at.duration_since(start);
+        summary.send_times_s.push(elapsed.as_secs_f64());
         summary.elapsed = elapsed;
-        summary.achieved_hz = if frame > 0 {
-            frame as f64 / elapsed.as_secs_f64()
+        summary.last_goals.clear();
+        summary.last_goals.extend_from_slice(player.goals());
+        let time_s = k as f64 / rate;
+
+        let read_now =
+            opts.read_every > 0 && (summary.frames_sent - 1) % u64::from(opts.read_every) == 0;
+        if read_now {
+            bus.request_present(&ids)?;
+            summary.reads += 1;
+            feedback
+                .readings
+                .iter_mut()
+                .for_each(|r| *r = Reading::Pending);
+            feedback.goals.clear();
+            feedback.goals.extend_from_slice(player.goals());
+        }
+
+        // The next deadline: the next one, or, when the loop has fallen behind, the latest
+        // one already passed (the final frame is always sent).
+        let last = k + 1 >= frames;
+        let mut next = k + 1;
+        if !opts.free_run && !last {
+            let behind = (Instant::now()
+                .saturating_duration_since(start)
+                .as_secs_f64()
+                * rate) as u64;
+            if behind > next {
+                let to = behind.min(frames - 1);
+                summary.frames_dropped += to - next;
+                next = to;
+            }
+        }
+
+        // Collect replies until just before the next deadline (for the reply timeout after
+        // the last frame, and when free running), then close the read: on a half-duplex bus
+        // a reply still coming would meet the next Sync Write.
+        let mut logged_present = false;
+        if read_now {
+            let wait = if last || opts.free_run {
+                Duration::from_millis(100)
+            } else {
+                deadline(start, next, rate)
+                    .saturating_duration_since(Instant::now())
+                    .saturating_sub(guard)
+            };
+            let micros = Micros(u32::try_from(wait.as_micros()).unwrap_or(u32::MAX));
+            if !bus.poll_present(&mut feedback.readings, micros)? {
+                bus.close_present(&mut feedback.readings)?;
+            }
+            if let Some(log) = log.as_deref_mut() {
+                let present: Option<Vec<Ticks>> =
+                    feedback.readings.iter().map(|r| r.position()).collect();
+                log.row(k, time_s, player.goals(), present.as_deref())?;
+                logged_present = true;
+            }
+            feedback.settle(bus, max_missed, summary)?;
+        }
+        if !logged_present {
+            if let Some(log) = log.as_deref_mut() {
+                log.row(k, time_s, player.goals(), None)?;
+            }
+        }
+        summary.achieved_hz = if summary.frames_sent > 1 && elapsed > Duration::ZERO {
+            (summary.frames_sent - 1) as f64 / elapsed.as_secs_f64()
         } else {
             0.0
         };
         on_frame(&FrameReport {
-            frame,
+            frame: k,
             frames,
             time_s,
             achieved_hz: summary.achieved_hz,
             tracking_error_ticks: summary.last_tracking_error_ticks,
-        });
+        })
+        .map_err(StreamError::Output)?;
+        if last {
+            break;
+        }
+        k = next;
     }
     if let Some(log) = log {
         log.finish()?;
     }
-    Ok(true)
+    Ok(None)
 }

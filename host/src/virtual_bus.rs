@@ -1,7 +1,7 @@
 //! Choosing the bus: the serial port the user named, or, without one, a virtual servo bus
 //! (from `armature-sim`) with exactly the servos the rig names, started in this process.
 
-use crate::bus::{BusError, ServoBus};
+use crate::bus::{BusError, SerialBus};
 use crate::rig::Rig;
 use armature_sim::{BusConfig, ServoConfig, VirtualBus};
 use std::path::Path;
@@ -10,7 +10,7 @@ use std::path::Path;
 #[derive(Debug, thiserror::Error)]
 pub enum OpenError {
     /// The virtual bus did not start.
-    #[error("cannot start the virtual servo bus: {0}")]
+    #[error("cannot start the virtual servo bus")]
     Sim(#[from] armature_sim::SimError),
     /// The port did not open.
     #[error(transparent)]
@@ -21,8 +21,7 @@ pub enum OpenError {
 pub fn config_for(rig: &Rig, baud: u32) -> BusConfig {
     BusConfig {
         servos: rig
-            .servos
-            .iter()
+            .servos()
             .map(|s| ServoConfig {
                 id: s.id(),
                 model: s.model,
@@ -34,17 +33,21 @@ pub fn config_for(rig: &Rig, baud: u32) -> BusConfig {
 }
 
 /// Opens `port`, or starts a virtual bus for `rig` and opens that. The virtual bus, when
-/// there is one, must outlive the returned [`ServoBus`].
+/// there is one, must outlive the returned [`SerialBus`].
 pub fn open(
     rig: &Rig,
     port: Option<&Path>,
     baud: u32,
-) -> Result<(ServoBus, Option<VirtualBus>), OpenError> {
+) -> Result<(SerialBus, Option<VirtualBus>), OpenError> {
     match port {
-        Some(p) => Ok((ServoBus::open(p, baud)?, None)),
+        Some(p) => Ok((SerialBus::open(p, baud)?, None)),
         None => {
+            // Checked before the simulator starts, so a bad rate is one message, not two.
+            if armature_core::dynamixel::control_table::baud_code(baud).is_none() {
+                return Err(OpenError::Bus(BusError::UnsupportedBaud { baud }));
+            }
             let sim = VirtualBus::start(config_for(rig, baud))?;
-            let bus = ServoBus::open(sim.path(), baud)?;
+            let bus = SerialBus::open(sim.path(), baud)?;
             Ok((bus, Some(sim)))
         }
     }

@@ -3,7 +3,8 @@
 //! 2) comes back as an error, in debug builds too (the workspace turns off overflow checks
 //! for dynamixel2 alone, so the subtraction wraps into its buffer-size check instead).
 
-use armature::bus::{BusError, ServoBus};
+use armature::bus::{BusError, SerialBus};
+use armature_core::dynamixel::bus::ServoBus as _;
 use armature_core::dynamixel::ServoId;
 use serialport::{SerialPort, TTYPort};
 use std::io::{Read, Write};
@@ -13,7 +14,7 @@ use std::time::Duration;
 fn a_status_with_a_short_length_field_is_an_error_not_a_panic() {
     let (mut master, slave) = TTYPort::pair().unwrap();
     let path = slave.name().unwrap();
-    let mut bus = ServoBus::open(path.as_ref(), 1_000_000).unwrap();
+    let mut bus = SerialBus::open(path.as_ref(), 1_000_000).unwrap();
     bus.set_retries(0);
     let far_end = std::thread::spawn(move || {
         master.set_timeout(Duration::from_millis(500)).unwrap();
@@ -29,7 +30,6 @@ fn a_status_with_a_short_length_field_is_an_error_not_a_panic() {
     let result = bus.ping(ServoId::new(1).unwrap());
     far_end.join().unwrap();
     match result {
-        Ok(None) => {}
         Err(BusError::Corrupt { .. } | BusError::Timeout { .. }) => {}
         other => panic!("expected a missing or corrupt answer, got {other:?}"),
     }

@@ -3,12 +3,13 @@
 //! the CSV log against them, and every fault the simulator can inject against the exit code
 //! and message the README documents.
 
-use armature_core::clip::{ClipController, ClipIndex};
+use armature_core::clip::ClipIndex;
 use armature_core::dynamixel::control_table::{self as ct, XM430_W350};
 use armature_core::dynamixel::ServoId;
+use armature_core::playback::Player;
 use armature_core::rigs::openmanipulator_x as arm;
-use armature_core::servo::{GoalShaper, Ticks};
-use armature_core::state::{HierarchyState, InterpolationMode};
+use armature_core::servo::Ticks;
+use armature_core::state::InterpolationMode;
 use armature_sim::{parse_faults, BusConfig, VirtualBus};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -61,34 +62,21 @@ fn text(o: &Output) -> String {
     )
 }
 
-/// Goals for `frames` frames of `clip`, computed with core the way the README says play
-/// does: frame 0 at clip time 0, one period per frame after it, goals clamped to the limits
-/// and to 50 ticks a frame from the servos' starting positions.
+/// Goals for `frames` frames of `clip`, computed by core's player the way the README says
+/// play drives it: started from the servos' positions, frame 0 at clip time 0, one period
+/// per frame after it.
 fn expected_goals(clip: u16, frames: usize, rate_hz: f64, start: &[Ticks]) -> Vec<Vec<i32>> {
-    let mut controller = ClipController::new("t", &arm::CLIP_POOL, ClipIndex(clip)).unwrap();
-    let mut state = HierarchyState::new(&arm::HIERARCHY);
-    let mut shaper = GoalShaper::<5>::new(Some(50));
-    shaper.start_from(start);
+    let mut player = Player::new(&arm::RIG, ClipIndex(clip), InterpolationMode::Lerp).unwrap();
+    player.start(&arm::RIG, start).unwrap();
     let mut out = Vec::new();
     for frame in 0..frames {
-        if frame > 0 {
-            controller.update((1.0 / rate_hz) as f32).unwrap();
-        }
-        state
-            .update(
-                &arm::POOL,
-                controller.interpolation(InterpolationMode::Lerp),
-            )
-            .unwrap();
-        let goals: Vec<i32> = arm::SERVOS
-            .iter()
-            .enumerate()
-            .map(|(i, spec)| {
-                let angle = spec.angle_of(&state.local().spatial_poses[spec.joint.get()]);
-                shaper.shape(i, spec, angle).0 .0
-            })
-            .collect();
-        out.push(goals);
+        let dt = if frame == 0 {
+            0.0
+        } else {
+            (1.0 / rate_hz) as f32
+        };
+        player.step(&arm::RIG, dt).unwrap();
+        out.push(player.goals().iter().map(|t| t.0).collect());
     }
     out
 }
@@ -121,12 +109,14 @@ fn play_sends_the_goals_core_computes_and_logs_them() {
         "{stdout}"
     );
 
-    // What the servos received, frame by frame, equals what core computes.
+    // What the servos received, frame by frame, equals what core computes, after the
+    // goal := present write that comes before torque on.
     let expected = expected_goals(3, 101, 100.0, &start);
     for (s, &i) in ARM_IDS.iter().enumerate() {
         let got = bus.goal_positions(id(i));
+        assert_eq!(got.first(), Some(&start[s].0), "servo {i}: the hold frame");
         let want: Vec<i32> = expected.iter().map(|f| f[s]).collect();
-        assert_eq!(got, want, "servo {i}");
+        assert_eq!(got[1..], want[..], "servo {i}");
     }
     // The wave's first frames are step-limited from the rest position: the test would not
     // notice a shaper that did nothing otherwise.

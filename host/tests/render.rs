@@ -2,8 +2,9 @@
 //! the shared projection put the joints, bones join each joint to its parent, and PNGs come
 //! out as PNGs of the picture's size.
 
+use armature::cli::PictureFormat;
 use armature::inspect::{resolve_key, PoseChoice};
-use armature::render::{self, frame_for, Format};
+use armature::render::{self, frame_for};
 use armature::rig::Rig;
 use armature::view::ViewDir;
 use armature_core::hierarchy::NodeIndex;
@@ -163,12 +164,31 @@ fn files_are_svg_or_png_by_name() {
     let rig = rig("openmanipulator-x.toml");
     let choice = PoseChoice::Key(resolve_key(&rig, "reach_forward").unwrap());
     let svg_path = scratch("arm.svg");
-    let picture = render::render(&rig, &choice, ViewDir::Front, true, &svg_path).unwrap();
+    let picture = render::render(
+        &rig,
+        &choice,
+        ViewDir::Front,
+        true,
+        &svg_path,
+        PictureFormat::Svg,
+    )
+    .unwrap();
     assert_eq!(std::fs::read_to_string(&svg_path).unwrap(), picture.svg);
 
     let png_path = scratch("arm.png");
-    assert_eq!(Format::of_path(&png_path), Format::Png);
-    let picture = render::render(&rig, &choice, ViewDir::Front, false, &png_path).unwrap();
+    assert_eq!(
+        armature::cli::picture_format(&png_path).unwrap(),
+        PictureFormat::Png
+    );
+    let picture = render::render(
+        &rig,
+        &choice,
+        ViewDir::Front,
+        false,
+        &png_path,
+        PictureFormat::Png,
+    )
+    .unwrap();
     let bytes = std::fs::read(&png_path).unwrap();
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
     // IHDR holds the width and height, big-endian, right after the signature and header.
@@ -181,7 +201,14 @@ fn files_are_svg_or_png_by_name() {
 
     let nowhere = Path::new("/nonexistent-dir/for/sure/arm.svg");
     assert!(matches!(
-        render::render(&rig, &choice, ViewDir::Front, false, nowhere),
+        render::render(
+            &rig,
+            &choice,
+            ViewDir::Front,
+            false,
+            nowhere,
+            PictureFormat::Svg
+        ),
         Err(render::RenderError::Write { .. })
     ));
     let _ = std::fs::remove_dir_all(svg_path.parent().unwrap());

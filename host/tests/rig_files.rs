@@ -41,7 +41,7 @@ fn assert_same_rig<const N: usize, const P: usize, const K: usize, const C: usiz
     let mut names = vec!["base"];
     names.extend_from_slice(key_names);
     assert_eq!(rig.pose_names, names);
-    let loaded: Vec<ServoSpec> = rig.servos.iter().map(|s| s.spec).collect();
+    let loaded: Vec<ServoSpec> = rig.servo_map.iter().copied().collect();
     assert_eq!(loaded, servos);
     assert_eq!(rig.clips.count(), clips.count());
     for (a, b) in rig.clips.clips().iter().zip(clips.clips()) {
@@ -112,7 +112,7 @@ max = 1.5
     let rig = Rig::from_toml(text, Path::new("r.toml")).unwrap();
     let base = rig.pool.base_pose().spatial_poses[0];
     assert!((base.rotation_deg[2] - 90.0).abs() < 1e-4);
-    assert!((rig.servos[0].spec.min_deg + 85.943_67).abs() < 1e-3);
+    assert!((rig.servo_map.get(0).unwrap().min_deg() + 85.943_67).abs() < 1e-3);
 }
 
 #[test]

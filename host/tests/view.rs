@@ -4,6 +4,7 @@
 //! input and quits.
 
 use armature::rig::Rig;
+use armature::signals::Stop;
 use armature::view::app::{Action, App, BINDINGS};
 use armature::view::draw::{self, JOINT_MARKER, SELECTED_MARKER};
 use armature::view::{run_loop, EventSource, ViewDir};
@@ -253,7 +254,16 @@ fn the_loop_applies_input_ticks_and_quits() {
         None,
         Some(Event::Key(press(KeyCode::Char('q')))),
     ]));
-    run_loop(&mut t, &mut app, None, &mut script, 240.0, Some(1000)).unwrap();
+    run_loop(
+        &mut t,
+        &mut app,
+        None,
+        &mut script,
+        240.0,
+        Some(1000),
+        &Stop::new(),
+    )
+    .unwrap();
     assert!(app.should_quit());
     assert_eq!(app.scene().manual_key().get(), 2);
     assert!(app.frames() >= 3, "frames ticked: {}", app.frames());
@@ -263,7 +273,16 @@ fn the_loop_applies_input_ticks_and_quits() {
 
     let mut app = App::new(&rig, ViewDir::Front).unwrap();
     let mut idle = Script(VecDeque::new());
-    run_loop(&mut t, &mut app, None, &mut idle, f64::NAN, Some(3)).unwrap();
+    run_loop(
+        &mut t,
+        &mut app,
+        None,
+        &mut idle,
+        f64::NAN,
+        Some(3),
+        &Stop::new(),
+    )
+    .unwrap();
     assert_eq!(app.frames(), 3);
     assert!(!app.should_quit());
 }

@@ -2,10 +2,11 @@
 //! state's goals per frame, and a bus error that stops streaming (and is kept for the
 //! screen) while the viewer goes on.
 
-use armature::bus::ServoBus;
+use armature::bus::SerialBus;
 use armature::rig::Rig;
 use armature::view::app::{Action, App, Streaming};
 use armature::view::ViewDir;
+use armature_core::servo::Ticks;
 use serialport::{SerialPort, TTYPort};
 use std::io::Read;
 use std::path::Path;
@@ -68,13 +69,14 @@ fn each_frame_is_one_sync_write_and_a_bus_error_stops_streaming_only() {
     let (mut master, slave) = TTYPort::pair().expect("pseudo-terminal pair");
     master.set_timeout(Duration::from_millis(100)).unwrap();
     let path = slave.name().expect("the pty has a path");
-    let mut bus = ServoBus::open(Path::new(&path), 1_000_000).expect("the bus opens the pty");
+    let mut bus = SerialBus::open(Path::new(&path), 1_000_000).expect("the bus opens the pty");
     let rig = rig("openmanipulator-x.toml");
     let mut app = App::new(&rig, ViewDir::Front).unwrap();
     // Show the base pose, so goals start at rest, then flip to reach_forward while
     // streaming: the step limit spreads the move over frames.
     app.apply(Action::PreviousKeyPose);
-    let mut app = app.with_streaming(Streaming::new(&rig, path.clone(), None));
+    let start = vec![Ticks::CENTER; rig.servo_map.len()];
+    let mut app = app.with_streaming(Streaming::new(&rig, path.clone(), &start).unwrap());
     app.apply(Action::NextKeyPose);
     for _ in 0..5 {
         app.tick(1.0 / 30.0);

@@ -4,25 +4,26 @@
 //! accept equal the host's own goal computation, and the tracking error is measured.
 
 use armature::rig::Rig;
-use armature::stream::{self, Animator, OnExit, PlayLength, PlayOptions, StopReason};
+use armature::signals::Stop;
+use armature::stream::{self, HostPlayer, OnExit, PlayLength, PlayOptions, StopReason};
 use armature_core::clip::ClipIndex;
 use armature_core::dynamixel::control_table as ct;
 use armature_core::servo::Ticks;
 use armature_core::state::InterpolationMode;
 use armature_sim::VirtualBus;
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
 
 #[test]
 fn humanoid_streams_to_46_servos_with_wire_timing() {
     let rig =
         Rig::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../rigs/humanoid.toml")).unwrap();
-    assert_eq!(rig.servos.len(), 46);
+    assert_eq!(rig.servo_map.len(), 46);
     let config = armature::virtual_bus::config_for(&rig, rig.baud).with_wire_timing(true);
     let sim = VirtualBus::start(config).unwrap();
     let (mut bus, _none) = armature::virtual_bus::open(&rig, Some(sim.path()), rig.baud).unwrap();
-    let present = stream::preflight(&mut bus, &rig).unwrap();
+    let present = stream::check_servos(&mut bus, &rig).unwrap();
     assert!(present.iter().all(|t| *t == Ticks::CENTER));
+    stream::enable_torque(&mut bus, &rig, &present).unwrap();
 
     let opts = PlayOptions {
         clip: ClipIndex(0),
@@ -30,12 +31,20 @@ fn humanoid_streams_to_46_servos_with_wire_timing() {
         length: PlayLength::Frames(40),
         interpolation: InterpolationMode::Lerp,
         on_exit: OnExit::Release,
-        log: None,
         read_every: 5,
+        max_missed_reads: 10,
         free_run: false,
     };
-    let stop = AtomicBool::new(false);
-    let summary = stream::stream(&mut bus, &rig, &opts, &present, &stop, &mut |_| {});
+    let before = bus.counters();
+    let summary = stream::stream(
+        &mut bus,
+        &rig,
+        &opts,
+        &present,
+        &Stop::new(),
+        None,
+        &mut |_| Ok(()),
+    );
     assert!(
         matches!(summary.reason, StopReason::Finished),
         "{:?}",
@@ -43,19 +52,34 @@ fn humanoid_streams_to_46_servos_with_wire_timing() {
     );
     assert_eq!(summary.frames_sent, 40);
     // A Sync Write of one 4-byte item to 46 servos: 14 + 5 * 46 bytes, exactly, each frame.
-    assert_eq!(summary.sync_write_bytes, 40 * (14 + 5 * 46));
+    // The first Sync Write set the goals to where the servos stood, before torque on.
+    let sync_write_bytes = bus.counters().sync_write_bytes - before.sync_write_bytes;
+    assert_eq!(sync_write_bytes, 40 * (14 + 5 * 46));
     assert!(summary.max_tracking_error_ticks.is_some());
 
-    // The same frames computed again, without a bus.
-    let mut animator = Animator::new(&rig, ClipIndex(0), 50.0, InterpolationMode::Lerp).unwrap();
-    animator.start_from(&present);
+    // The same frames computed again by core's player, without a bus.
+    let playback = rig.playback();
+    let mut player = HostPlayer::new(&playback, ClipIndex(0), InterpolationMode::Lerp).unwrap();
+    player.start(&playback, &present).unwrap();
     let mut expected: Vec<Vec<Ticks>> = Vec::new();
-    for _ in 0..40 {
-        animator.next_frame().unwrap();
-        expected.push(animator.goals().to_vec());
+    for frame in 0..40 {
+        player
+            .step(
+                &playback,
+                if frame == 0 {
+                    0.0
+                } else {
+                    (1.0 / 50.0f64) as f32
+                },
+            )
+            .unwrap();
+        expected.push(player.goals().to_vec());
     }
-    for (s, servo) in rig.servos.iter().enumerate() {
+    for (s, servo) in rig.servos().enumerate() {
+        // The first goal the servos received is the hold frame (goal := present).
         let got = sim.goal_positions(servo.id());
+        assert_eq!(got.first(), Some(&Ticks::CENTER.0), "servo {}", servo.id());
+        let got = &got[1..];
         let want: Vec<i32> = expected.iter().map(|f| f[s].0).collect();
         assert_eq!(got, want, "servo {}", servo.id().get());
         // Released on exit.

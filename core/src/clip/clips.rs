@@ -213,6 +213,11 @@ pub struct ClipPool<'k, const K: usize, const C: usize> {
 }
 
 impl<'k, const K: usize, const C: usize> ClipPool<'k, K, C> {
+    /// Most keyframes the pool's keyframe pool holds.
+    pub const KEYFRAME_CAPACITY: usize = K;
+    /// Most clips the pool holds.
+    pub const CLIP_CAPACITY: usize = C;
+
     /// An empty pool over `keyframes`.
     pub const fn new(keyframes: &'k KeyframePool<K>) -> Self {
         ClipPool {

@@ -104,6 +104,9 @@ impl<const K: usize> Default for KeyframePool<K> {
 }
 
 impl<const K: usize> KeyframePool<K> {
+    /// Most keyframes the pool holds.
+    pub const CAPACITY: usize = K;
+
     /// An empty pool.
     pub const fn new() -> Self {
         KeyframePool {

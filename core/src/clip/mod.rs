@@ -64,8 +64,10 @@ pub use keyframe::{Keyframe, KeyframeIndex, KeyframePool, KeyframeSpec};
 use crate::hierarchy::NAME_CAPACITY;
 use core::fmt;
 
-/// Why a keyframe, clip or controller could not be built or changed.
+/// Why a keyframe, clip or controller could not be built or changed. `Display` prints no
+/// floating-point number (the fields keep them for the caller).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum ClipError {
     /// A keyframe duration that is zero, negative, NaN, infinite, or so small that its
     /// reciprocal overflows.
@@ -160,14 +162,15 @@ pub enum ClipError {
 impl fmt::Display for ClipError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            ClipError::KeyframeDuration {
-                keyframe,
-                duration_s,
-            } => write!(
-                f,
-                "keyframe {keyframe}: duration {duration_s} s is not a positive finite number \
-                 of seconds with a finite reciprocal"
-            ),
+            // The numbers are left to the caller: formatting an f32 would link float
+            // formatting into every firmware that reports these errors.
+            ClipError::KeyframeDuration { keyframe, .. } => {
+                write!(
+                    f,
+                    "keyframe {keyframe}: the duration is not a positive finite number of \
+                     seconds with a finite reciprocal"
+                )
+            }
             ClipError::KeyframeCapacity { capacity } => {
                 write!(f, "more than {capacity} keyframes (the pool's capacity)")
             }
@@ -194,9 +197,9 @@ impl fmt::Display for ClipError {
                 f,
                 "clip {clip}: keyframe {keyframe} does not exist (the pool holds {count})"
             ),
-            ClipError::ClipDuration { clip, duration_s } => write!(
+            ClipError::ClipDuration { clip, .. } => write!(
                 f,
-                "clip {clip}: its keyframes add up to {duration_s} s, beyond what f32 holds"
+                "clip {clip}: its keyframes add up to more seconds than an f32 holds"
             ),
             ClipError::ClipOutOfRange { clip, count } => {
                 write!(f, "clip {clip} does not exist (the pool holds {count})")
@@ -208,10 +211,12 @@ impl fmt::Display for ClipError {
                 f,
                 "controller name is {len} bytes, 1 to {NAME_CAPACITY} allowed"
             ),
-            ClipError::NonFiniteTime { time_s } => {
-                write!(f, "time {time_s} s is not finite")
+            ClipError::NonFiniteTime { .. } => {
+                f.write_str("the time is NaN or infinite (or overflows with the speed)")
             }
-            ClipError::NonFiniteSpeed { speed } => write!(f, "speed {speed} is not finite"),
+            ClipError::NonFiniteSpeed { .. } => f.write_str("the speed is NaN or infinite"),
         }
     }
 }
+
+impl core::error::Error for ClipError {}

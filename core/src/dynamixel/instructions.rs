@@ -281,6 +281,7 @@ pub fn bulk_write<'d>(
 
 /// Why an instruction's parameters do not make sense for it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ParamError {
     /// The parameters are not as long as the instruction needs.
     Length {
@@ -324,6 +325,8 @@ impl fmt::Display for ParamError {
         }
     }
 }
+
+impl core::error::Error for ParamError {}
 
 /// The IDs of a Sync Read, in the order the servos answer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

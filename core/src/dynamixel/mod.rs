@@ -1,7 +1,8 @@
 //! Dynamixel Protocol 2.0 for X-series servos, without `std` or an allocator: frames
 //! (byte stuffing, CRC-16), instruction builders for the host and the firmware, the device
 //! side (decode an instruction, encode a status) for the virtual servos, an incremental
-//! receiver for bytes as they come off a serial line, and the X-series control table as data.
+//! receiver for bytes as they come off a serial line, the X-series control table as data,
+//! and the bus boundary ([`bus::ServoBus`]) that streaming is written against.
 //!
 //! Everything writes into or reads from a caller's buffer and reports problems as values;
 //! nothing here panics on any input, so it can sit on an untrusted wire.
@@ -27,6 +28,7 @@
 
 use core::fmt;
 
+pub mod bus;
 pub mod control_table;
 mod crc;
 mod instructions;

@@ -22,6 +22,7 @@ const MIN_LEN: u16 = 3;
 
 /// Why a frame could not be written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum EncodeError {
     /// The buffer is shorter than the stuffed frame.
     BufferTooSmall {
@@ -65,8 +66,11 @@ impl fmt::Display for EncodeError {
     }
 }
 
+impl core::error::Error for EncodeError {}
+
 /// Why bytes are not a good frame. The receiver reports these and carries on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum FrameError {
     /// The buffer ends before the frame does (only from [`decode_frame`]).
     Incomplete {
@@ -138,6 +142,8 @@ impl fmt::Display for FrameError {
         }
     }
 }
+
+impl core::error::Error for FrameError {}
 
 /// Writes a frame into a buffer one body byte at a time, stuffing as it goes, so builders
 /// need no scratch buffer for their parameters.

@@ -10,9 +10,10 @@ use crate::clip::{ClipPool, ClipSpec, KeyframeIndex, KeyframePool, KeyframeSpec}
 use crate::dynamixel::control_table::ModelNumber;
 use crate::dynamixel::ServoId;
 use crate::hierarchy::{Hierarchy, NodeIndex, NodeSpec};
+use crate::playback::RigRef;
 use crate::pool::{HierarchicalPosePool, KeyPoseEntry, PoseIndex};
 use crate::pose::{Channels, EulerOrder, SpatialPose};
-use crate::servo::{Direction, RotationAxis, ServoSpec};
+use crate::servo::{Direction, RotationAxis, ServoMap, ServoSpec};
 
 /// Number of joints.
 pub const NODE_COUNT: usize = 32;
@@ -230,41 +231,40 @@ pub const SERVO_TRAVEL_DEG: f32 = 90.0;
 /// tick 2048 in the base pose and may travel ±90 degrees from it.
 pub const SERVOS: [ServoSpec; SERVO_COUNT] = build_servos();
 
+const fn spec(id: u8, node: usize, axis: usize, base_deg: f32) -> ServoSpec {
+    let id = match ServoId::new(id) {
+        Some(i) => i,
+        None => panic!("too many humanoid servos"),
+    };
+    let axis = match axis {
+        0 => RotationAxis::X,
+        1 => RotationAxis::Y,
+        _ => RotationAxis::Z,
+    };
+    match ServoSpec::new(
+        id,
+        SERVO_MODEL_NUMBER,
+        NodeIndex(node as u16),
+        axis,
+        Direction::Normal,
+        base_deg - 180.0,
+        base_deg - SERVO_TRAVEL_DEG,
+        base_deg + SERVO_TRAVEL_DEG,
+    ) {
+        Ok(s) => s,
+        Err(_) => panic!("a built-in humanoid servo is invalid"),
+    }
+}
+
 const fn build_servos() -> [ServoSpec; SERVO_COUNT] {
-    let mut out = [ServoSpec {
-        id: ServoId::FACTORY,
-        model_number: SERVO_MODEL_NUMBER,
-        joint: NodeIndex(0),
-        axis: RotationAxis::X,
-        direction: Direction::Normal,
-        zero_tick_angle_deg: 0.0,
-        min_deg: 0.0,
-        max_deg: 0.0,
-    }; SERVO_COUNT];
+    let mut out = [spec(1, 0, 0, 0.0); SERVO_COUNT];
     let mut n = 0;
     let mut node = 1;
     while node < NODE_COUNT {
         let mut axis = 0;
         while axis < 3 {
             if CHANNELS[node].0 & (1 << axis) != 0 {
-                let base = BASE_POSE[node].rotation_deg[axis];
-                out[n] = ServoSpec {
-                    id: match ServoId::new(n as u8 + 1) {
-                        Some(i) => i,
-                        None => panic!("too many humanoid servos"),
-                    },
-                    model_number: SERVO_MODEL_NUMBER,
-                    joint: NodeIndex(node as u16),
-                    axis: match axis {
-                        0 => RotationAxis::X,
-                        1 => RotationAxis::Y,
-                        _ => RotationAxis::Z,
-                    },
-                    direction: Direction::Normal,
-                    zero_tick_angle_deg: base - 180.0,
-                    min_deg: base - SERVO_TRAVEL_DEG,
-                    max_deg: base + SERVO_TRAVEL_DEG,
-                };
+                out[n] = spec(n as u8 + 1, node, axis, BASE_POSE[node].rotation_deg[axis]);
                 n += 1;
             }
             axis += 1;
@@ -273,6 +273,15 @@ const fn build_servos() -> [ServoSpec; SERVO_COUNT] {
     }
     out
 }
+
+/// The servo map, built at compile time.
+pub static SERVO_MAP: ServoMap<SERVO_COUNT> = match ServoMap::from_specs(&SERVOS, NODE_COUNT) {
+    Ok(m) => m,
+    Err(_) => panic!("the built-in humanoid servo map is invalid"),
+};
+
+/// The most a goal moves per frame, ticks: `max_step_ticks` of `rigs/humanoid.toml`.
+pub const MAX_STEP_TICKS: u32 = 50;
 
 /// One keyframe per key pose, a second each (the lab's clip).
 pub const KEYFRAMES: [KeyframeSpec; 3] = [
@@ -298,4 +307,12 @@ pub const CLIPS: [ClipSpec<'static>; 1] = [ClipSpec::new(
 pub static CLIP_POOL: ClipPool<'static, 3, 1> = match ClipPool::from_specs(&KEYFRAME_POOL, &CLIPS) {
     Ok(c) => c,
     Err(_) => panic!("the built-in humanoid clips are invalid"),
+};
+
+/// Everything playback reads of the humanoid.
+pub static RIG: RigRef<'static, NODE_COUNT, POSE_COUNT, 3, 1, SERVO_COUNT> = RigRef {
+    pool: &POOL,
+    clips: &CLIP_POOL,
+    servos: &SERVO_MAP,
+    max_step_ticks: Some(MAX_STEP_TICKS),
 };

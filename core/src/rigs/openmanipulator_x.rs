@@ -10,9 +10,10 @@ use crate::clip::{ClipPool, ClipSpec, KeyframeIndex, KeyframePool, KeyframeSpec,
 use crate::dynamixel::control_table::ModelNumber;
 use crate::dynamixel::ServoId;
 use crate::hierarchy::{Hierarchy, NodeIndex, NodeSpec};
+use crate::playback::RigRef;
 use crate::pool::{HierarchicalPosePool, KeyPoseEntry, PoseIndex};
 use crate::pose::{Channels, EulerOrder, SpatialPose};
-use crate::servo::{Direction, RotationAxis, ServoSpec};
+use crate::servo::{Direction, RotationAxis, ServoMap, ServoSpec};
 
 /// Number of joints (joint1..joint4 and the gripper).
 pub const NODE_COUNT: usize = 5;
@@ -126,19 +127,23 @@ pub const SERVO_MODEL_NUMBER: ModelNumber = ModelNumber(1020);
 pub const BAUD_RATE: u32 = 1_000_000;
 
 const fn servo(id: u8, joint: u16, axis: RotationAxis, min_deg: f32, max_deg: f32) -> ServoSpec {
-    ServoSpec {
-        id: match ServoId::new(id) {
-            Some(i) => i,
-            None => panic!("servo ID out of range"),
-        },
-        model_number: SERVO_MODEL_NUMBER,
-        joint: NodeIndex(joint),
+    let id = match ServoId::new(id) {
+        Some(i) => i,
+        None => panic!("servo ID out of range"),
+    };
+    // Tick 2048 is the joint's zero, as in ROBOTIS' SDK.
+    match ServoSpec::new(
+        id,
+        SERVO_MODEL_NUMBER,
+        NodeIndex(joint),
         axis,
-        direction: Direction::Normal,
-        // Tick 2048 is the joint's zero, as in ROBOTIS' SDK.
-        zero_tick_angle_deg: -180.0,
+        Direction::Normal,
+        -180.0,
         min_deg,
         max_deg,
+    ) {
+        Ok(s) => s,
+        Err(_) => panic!("a built-in OpenManipulator-X servo is invalid"),
     }
 }
 
@@ -152,6 +157,18 @@ pub const SERVOS: [ServoSpec; 5] = [
     servo(14, 3, RotationAxis::Y, -97.4, 112.87),
     servo(15, 4, RotationAxis::X, -87.09, 52.71),
 ];
+
+/// Number of servos.
+pub const SERVO_COUNT: usize = SERVOS.len();
+
+/// The servo map, built at compile time.
+pub static SERVO_MAP: ServoMap<SERVO_COUNT> = match ServoMap::from_specs(&SERVOS, NODE_COUNT) {
+    Ok(m) => m,
+    Err(_) => panic!("the built-in OpenManipulator-X servo map is invalid"),
+};
+
+/// The most a goal moves per frame, ticks: `max_step_ticks` of `rigs/openmanipulator-x.toml`.
+pub const MAX_STEP_TICKS: u32 = 50;
 
 const fn kf(duration_s: f32, pose: u16) -> KeyframeSpec {
     KeyframeSpec::new(duration_s, PoseIndex(pose))
@@ -181,7 +198,8 @@ pub const KEYFRAMES: [KeyframeSpec; 14] = [
 ];
 
 /// The arm's keyframes, built at compile time.
-pub static KEYFRAME_POOL: KeyframePool<14> = match KeyframePool::from_specs(&KEYFRAMES) {
+pub static KEYFRAME_POOL: KeyframePool<KEYFRAME_COUNT> = match KeyframePool::from_specs(&KEYFRAMES)
+{
     Ok(k) => k,
     Err(_) => panic!("the built-in OpenManipulator-X keyframes are invalid"),
 };
@@ -198,8 +216,22 @@ pub const CLIPS: [ClipSpec<'static>; 4] = [
 ];
 
 /// The arm's clips, built at compile time.
-pub static CLIP_POOL: ClipPool<'static, 14, 4> = match ClipPool::from_specs(&KEYFRAME_POOL, &CLIPS)
-{
-    Ok(c) => c,
-    Err(_) => panic!("the built-in OpenManipulator-X clips are invalid"),
-};
+pub static CLIP_POOL: ClipPool<'static, KEYFRAME_COUNT, CLIP_COUNT> =
+    match ClipPool::from_specs(&KEYFRAME_POOL, &CLIPS) {
+        Ok(c) => c,
+        Err(_) => panic!("the built-in OpenManipulator-X clips are invalid"),
+    };
+
+/// Number of keyframes over all clips.
+pub const KEYFRAME_COUNT: usize = KEYFRAMES.len();
+/// Number of clips.
+pub const CLIP_COUNT: usize = CLIPS.len();
+
+/// Everything playback reads of the arm.
+pub static RIG: RigRef<'static, NODE_COUNT, POSE_COUNT, KEYFRAME_COUNT, CLIP_COUNT, SERVO_COUNT> =
+    RigRef {
+        pool: &POOL,
+        clips: &CLIP_POOL,
+        servos: &SERVO_MAP,
+        max_step_ticks: Some(MAX_STEP_TICKS),
+    };

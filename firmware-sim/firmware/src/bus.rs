@@ -53,7 +53,7 @@ pub const IDS: [ServoId; SERVO_COUNT] = {
     let mut ids = [ServoId::BROADCAST; SERVO_COUNT];
     let mut i = 0;
     while i < SERVO_COUNT {
-        ids[i] = rig::SERVOS[i].id;
+        ids[i] = rig::SERVOS[i].id();
         i += 1;
     }
     ids

@@ -269,7 +269,10 @@ fn start_up(
 /// Goal Position. Returns the frame's length in `frame`.
 fn animate(playback: &mut Playback, frame: &mut [u8; FRAME_CAPACITY]) -> Result<usize, TickError> {
     let goals = playback.next_frame().map_err(TickError::Playback)?;
-    let items = rig::SERVOS.iter().map(|s| s.id).zip(goals.iter().copied());
+    let items = rig::SERVOS
+        .iter()
+        .map(|s| s.id())
+        .zip(goals.iter().copied());
     dynamixel::sync_write_goal_positions(frame, items).map_err(TickError::Encode)
 }
 

@@ -5,10 +5,10 @@
 //! and the skip-or-fail rule for the embedded toolchain.
 #![allow(dead_code)] // each test file uses its own part
 
-use armature_core::clip::ClipController;
+use armature_core::playback::{Player, RigRef};
 use armature_core::rigs::openmanipulator_x as rig;
-use armature_core::servo::{GoalFlags, GoalShaper, ServoMap, TickRange, Ticks};
-use armature_core::state::{HierarchyState, InterpolationMode};
+use armature_core::servo::{GoalFlags, Ticks};
+use armature_core::state::InterpolationMode;
 use armature_sim::qemu;
 use std::path::Path;
 
@@ -173,7 +173,7 @@ pub struct Stream {
 /// then one Goal Position Sync Write per tick, each followed by the same Sync Read on the
 /// ticks that are multiples of [`SYNC_READ_PERIOD_TICKS`]. Anything else is an error.
 pub fn split_stream(packets: Vec<Packet>) -> Result<Stream, String> {
-    let ids: Vec<u8> = rig::SERVOS.iter().map(|s| s.id.get()).collect();
+    let ids: Vec<u8> = rig::SERVOS.iter().map(|s| s.id().get()).collect();
     let is_position_read = |r: &SyncRead| r.address == 132 && r.data_len == 4 && r.ids == ids;
     let mut stream = Stream::default();
     let mut packets = packets.into_iter().enumerate().peekable();
@@ -244,7 +244,7 @@ pub const CLIP_NAME: &str = "demo";
 pub const SERVO_COUNT: usize = rig::SERVOS.len();
 
 /// The clip step per frame as the host's streaming loop computes it from the rate
-/// (`(1.0 / rate_hz) as f32` in `armature::stream::Animator`), at the firmware's 100 Hz.
+/// (`(1.0 / rate) as f32` in `armature::stream`), at the firmware's 100 Hz.
 pub fn tick_dt_s() -> f32 {
     (1.0 / f64::from(qemu::TICK_HZ)) as f32
 }
@@ -265,8 +265,8 @@ pub fn rig_file_max_step_ticks() -> u32 {
 
 /// Goals for the first `ticks` frames, computed by host-side core as the host streams: a
 /// clip controller on clip "demo" stepped [`tick_dt_s`] per frame after frame 0, the
-/// four-phase update with Lerp sampling, and a [`GoalShaper`] with the rig file's step limit
-/// over a validated [`ServoMap`], started from where the servos are.
+/// four-phase update with Lerp sampling, and the goal stage with the rig file's step limit,
+/// started from where the servos are: core's [`Player`], as `play` drives it.
 pub struct Expected {
     /// (ID, goal ticks) per servo, one entry per frame.
     pub frames: Vec<Vec<(u8, i32)>>,
@@ -280,45 +280,34 @@ pub fn expected_goal_ticks(ticks: u32) -> Expected {
     expected_goal_ticks_from(ticks, [Ticks::CENTER; SERVO_COUNT])
 }
 
-/// See [`Expected`], with the shaper started from `start` (the positions the servos
+/// See [`Expected`], with the player started from `start` (the positions the servos
 /// reported at start-up).
 pub fn expected_goal_ticks_from(ticks: u32, start: [Ticks; SERVO_COUNT]) -> Expected {
     let clip = rig::CLIP_POOL
         .index_of(CLIP_NAME)
         .expect("the built-in rig has clip \"demo\"");
-    let mut controller =
-        ClipController::new("host", &rig::CLIP_POOL, clip).expect("controller on \"demo\"");
-    let mut state = HierarchyState::new(&rig::HIERARCHY);
-    let map = ServoMap::<SERVO_COUNT>::from_specs(
-        &rig::SERVOS,
-        TickRange::POSITION_MODE,
-        rig::NODE_COUNT,
-    )
-    .expect("the built-in servo map is valid");
-    let mut shaper = GoalShaper::<SERVO_COUNT>::new(Some(rig_file_max_step_ticks()));
-    shaper.start_from(&start);
+    let rig_ref = RigRef {
+        max_step_ticks: Some(rig_file_max_step_ticks()),
+        ..rig::RIG
+    };
+    let mut player =
+        Player::new(&rig_ref, clip, InterpolationMode::Lerp).expect("a player on \"demo\"");
+    player
+        .start(&rig_ref, &start)
+        .expect("start positions in range");
     let dt_s = tick_dt_s();
-    let mut goals = [Ticks(0); SERVO_COUNT];
     let mut flags = GoalFlags::default();
     let frames = (0..ticks)
         .map(|frame| {
-            if frame > 0 {
-                controller.update(dt_s).expect("host clip step");
-            }
-            state
-                .update(
-                    &rig::POOL,
-                    controller.interpolation(InterpolationMode::Lerp),
-                )
-                .expect("host update");
-            let (n, f) = shaper.frame(&map, state.local().spatial_poses, &mut goals);
-            assert_eq!(n, SERVO_COUNT, "a goal for every servo");
-            flags.limited |= f.limited;
-            flags.slewed |= f.slewed;
-            flags.held |= f.held;
-            map.iter()
-                .zip(goals)
-                .map(|(spec, t)| (spec.id.get(), t.0))
+            let f = player
+                .step(&rig_ref, if frame == 0 { 0.0 } else { dt_s })
+                .expect("host step");
+            flags = flags.union(f);
+            assert_eq!(player.goals().len(), SERVO_COUNT, "a goal for every servo");
+            player
+                .stage()
+                .items(rig_ref.servos)
+                .map(|(id, t)| (id.get(), t.0))
                 .collect()
         })
         .collect();

@@ -7,15 +7,16 @@
 //! is made here too, as plain lines, so it can be checked without drawing.
 
 use super::projection::{Bounds, Camera, ViewDir, TURN_STEP_DEG};
-use crate::bus::ServoBus;
-use crate::rig::{Rig, MAX_CLIPS, MAX_JOINTS, MAX_KEYFRAMES, MAX_POSES};
-use crate::stream::GoalStream;
+use crate::rig::{Rig, MAX_CLIPS, MAX_JOINTS, MAX_KEYFRAMES, MAX_POSES, MAX_SERVOS};
+use crate::stream::Bus;
 use armature_core::clip::{ClipController, ClipIndex, PlaybackDirection, TerminusAction};
+use armature_core::dynamixel::ServoId;
 use armature_core::hierarchy::NodeIndex;
+use armature_core::playback::{GoalStage, PlaybackError};
 use armature_core::pool::PoseIndex;
 use armature_core::pose::{Channels, SpatialPose};
 use armature_core::scene::{LabScene, SceneState};
-use armature_core::servo::{GoalFlags, Ticks};
+use armature_core::servo::{GoalFlags, ServoMap, Ticks};
 use armature_core::state::{HierarchyState, Interpolation, InterpolationMode};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
@@ -87,6 +88,8 @@ pub enum Action {
     ResumeStreaming,
     /// Leave the viewer.
     Quit,
+    /// Leave the viewer as Ctrl-C would a command: exit code 130.
+    Interrupt,
 }
 
 /// One line of the key list: the keys, and what they do.
@@ -178,9 +181,14 @@ pub const BINDINGS: &[Binding] = &[
         actions: &[Action::ResumeStreaming],
     },
     Binding {
-        keys: "q / Esc / C-c",
+        keys: "q / Esc",
         help: "quit",
         actions: &[Action::Quit],
+    },
+    Binding {
+        keys: "C-c",
+        help: "quit, as interrupted (exit 130)",
+        actions: &[Action::Interrupt],
     },
 ];
 
@@ -191,7 +199,7 @@ pub fn action_for(key: KeyEvent) -> Option<Action> {
     }
     let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
     let action = match key.code {
-        KeyCode::Char('c') if ctrl => Action::Quit,
+        KeyCode::Char('c') if ctrl => Action::Interrupt,
         KeyCode::Tab => Action::NextState,
         KeyCode::BackTab => Action::PreviousState,
         KeyCode::Down | KeyCode::Char('j') => Action::NextJoint,
@@ -243,32 +251,39 @@ pub enum AppError {
     Scene(String),
 }
 
-/// Streaming the edited state's joint angles to the servos.
-pub struct Streaming {
-    goals: GoalStream,
+/// Streaming the edited state's joint angles to the servos, through core's goal stage:
+/// the joint limits and the rig's step limit apply, and the stage runs exactly once per
+/// Sync Write sent, so one frame never moves more than one step.
+pub struct Streaming<'r> {
+    servos: &'r ServoMap<MAX_SERVOS>,
+    stage: GoalStage<MAX_SERVOS>,
+    ids: Vec<ServoId>,
     target: String,
     active: bool,
     sent: u64,
-    flags: GoalFlags,
     last_error: Option<String>,
 }
 
-impl Streaming {
-    /// A stream for `rig` to the bus described as `target` (shown on screen), its step
-    /// limiter started from `present` (rig order) when given.
-    pub fn new(rig: &Rig, target: impl Into<String>, present: Option<&[Ticks]>) -> Streaming {
-        let mut goals = GoalStream::new(rig);
-        if let Some(p) = present {
-            goals.start_from(p);
-        }
-        Streaming {
-            goals,
+impl<'r> Streaming<'r> {
+    /// A stream for `rig` to the bus described as `target` (shown on screen), starting from
+    /// the servos' present positions (rig order), so that the first goal moves at most one
+    /// step from where each servo stands.
+    pub fn new(
+        rig: &'r Rig,
+        target: impl Into<String>,
+        present: &[Ticks],
+    ) -> Result<Streaming<'r>, PlaybackError> {
+        let mut stage = GoalStage::new(rig.max_step_ticks);
+        stage.start(&rig.servo_map, present)?;
+        Ok(Streaming {
+            servos: &rig.servo_map,
+            stage,
+            ids: rig.servo_ids(),
             target: target.into(),
             active: true,
             sent: 0,
-            flags: GoalFlags::default(),
             last_error: None,
-        }
+        })
     }
 
     /// Where the goals go.
@@ -286,9 +301,9 @@ impl Streaming {
         self.sent
     }
 
-    /// What the goal shaper did to the last goals (limits, step clamping).
+    /// What the goal shaper did to the last goals sent (limits, step clamping).
     pub fn flags(&self) -> GoalFlags {
-        self.flags
+        self.stage.flags()
     }
 
     /// The bus error that stopped streaming, if one did.
@@ -296,13 +311,10 @@ impl Streaming {
         self.last_error.as_deref()
     }
 
-    /// The last goals with their servo IDs (rig order).
+    /// The last goals sent (the start positions before the first), with their servo IDs,
+    /// in rig order.
     pub fn goals(&self) -> impl Iterator<Item = (u8, i32)> + '_ {
-        self.goals
-            .ids()
-            .iter()
-            .zip(self.goals.goals())
-            .map(|(id, t)| (id.get(), t.0))
+        self.stage.items(self.servos).map(|(id, t)| (id.get(), t.0))
     }
 }
 
@@ -367,9 +379,9 @@ pub struct App<'r> {
     // their bounds, so it neither jumps nor zooms as poses change.
     pose_points: Vec<[f32; 3]>,
     bounds: Bounds,
-    streaming: Option<Streaming>,
+    streaming: Option<Streaming<'r>>,
     status: String,
-    quit: bool,
+    quit: Option<super::ViewEnd>,
     frames: u64,
     time_s: f64,
 }
@@ -398,7 +410,7 @@ impl<'r> App<'r> {
             pose_points,
             streaming: None,
             status: String::from("ready"),
-            quit: false,
+            quit: None,
             frames: 0,
             time_s: 0.0,
         };
@@ -407,9 +419,8 @@ impl<'r> App<'r> {
     }
 
     /// Streams the edited state's goals from now on (see [`App::stream`]).
-    pub fn with_streaming(mut self, streaming: Streaming) -> App<'r> {
+    pub fn with_streaming(mut self, streaming: Streaming<'r>) -> App<'r> {
         self.streaming = Some(streaming);
-        self.compute_goals();
         self
     }
 
@@ -459,7 +470,7 @@ impl<'r> App<'r> {
     }
 
     /// The stream to the servos, if there is one.
-    pub fn streaming(&self) -> Option<&Streaming> {
+    pub fn streaming(&self) -> Option<&Streaming<'r>> {
         self.streaming.as_ref()
     }
 
@@ -470,6 +481,11 @@ impl<'r> App<'r> {
 
     /// True once quit was asked for.
     pub fn should_quit(&self) -> bool {
+        self.quit.is_some()
+    }
+
+    /// How the user asked to end the viewer, once they have.
+    pub fn end(&self) -> Option<super::ViewEnd> {
         self.quit
     }
 
@@ -635,7 +651,10 @@ impl<'r> App<'r> {
                 }
                 None => self.status = String::from("no bus: nothing to stream to"),
             },
-            Action::Quit => self.quit = true,
+            Action::Quit => self.quit = Some(super::ViewEnd::Quit),
+            Action::Interrupt => {
+                self.quit = Some(super::ViewEnd::Signal(crate::signals::Signal::Interrupt))
+            }
         }
     }
 
@@ -707,8 +726,7 @@ impl<'r> App<'r> {
     }
 
     /// Advances the viewer by `dt_s` seconds: updates the controller and runs the four-phase
-    /// update on every state, then computes the goals of the edited state when streaming.
-    /// A negative or non-finite step counts as no time.
+    /// update on every state. A negative or non-finite step counts as no time.
     pub fn tick(&mut self, dt_s: f64) {
         let dt_s = if dt_s.is_finite() && dt_s > 0.0 {
             dt_s
@@ -720,7 +738,6 @@ impl<'r> App<'r> {
         if let Err(e) = self.scene.update(dt_s as f32) {
             self.status = format!("update failed: {e}");
         }
-        self.compute_goals();
     }
 
     /// Re-runs the four-phase update without advancing time (after an edit).
@@ -728,34 +745,33 @@ impl<'r> App<'r> {
         if let Err(e) = self.scene.update(0.0) {
             self.status = format!("update failed: {e}");
         }
-        self.compute_goals();
     }
 
-    fn compute_goals(&mut self) {
+    /// Makes the edited state's goals (one run of the goal stage) and sends them as one Sync
+    /// Write, while streaming is active. A bus error stops streaming (the viewer goes on)
+    /// and is kept for the screen.
+    pub fn stream(&mut self, bus: &mut Bus<'_>) {
         let Some(s) = self.streaming.as_mut() else {
             return;
         };
-        let state = self.scene.state(self.edited);
-        s.flags = s.goals.goals_for(self.rig, state.local().spatial_poses);
-    }
-
-    /// Sends the edited state's goals as one Sync Write, while streaming is active. A bus
-    /// error stops streaming (the viewer goes on) and is kept for the screen.
-    pub fn stream(&mut self, bus: &mut ServoBus) {
-        let Some(s) = self.streaming.as_mut() else {
-            return;
-        };
-        if !s.active || s.goals.ids().is_empty() {
+        if !s.active || s.ids.is_empty() {
             return;
         }
-        match s.goals.send(bus) {
+        let state = self.scene.state(self.edited);
+        if let Err(e) = s.stage.shape(s.servos, state.local().spatial_poses) {
+            s.active = false;
+            s.last_error = Some(e.to_string());
+            self.status = String::from("streaming stopped");
+            return;
+        }
+        match bus.write_goals(&s.ids, s.stage.goals()) {
             Ok(()) => {
                 s.sent += 1;
                 s.last_error = None;
             }
             Err(e) => {
                 s.active = false;
-                s.last_error = Some(e.to_string());
+                s.last_error = Some(crate::error_text(&e));
                 self.status = String::from("bus error: streaming stopped (o resumes)");
             }
         }
@@ -960,15 +976,19 @@ impl<'r> App<'r> {
             self.edited,
             s.target,
             s.sent,
-            if s.flags.limited { ", limited" } else { "" },
-            if s.flags.slewed { ", step-clamped" } else { "" },
+            if s.flags().limited { ", limited" } else { "" },
+            if s.flags().slewed {
+                ", step-clamped"
+            } else {
+                ""
+            },
         )];
         let goals: Vec<String> = s
             .goals()
             .take(max_goals)
             .map(|(id, t)| format!("{id}:{t}"))
             .collect();
-        let more = s.goals.ids().len().saturating_sub(max_goals);
+        let more = s.ids.len().saturating_sub(max_goals);
         let mut text = format!("  goals {}", goals.join(" "));
         if more > 0 {
             text.push_str(&format!(" (+{more} more)"));
@@ -1055,6 +1075,10 @@ mod tests {
         for ch in " rf+-][gGbivadwszoqjknp".chars() {
             decoded.extend(action_for(key(KeyCode::Char(ch))));
         }
+        decoded.extend(action_for(KeyEvent::new(
+            KeyCode::Char('c'),
+            KeyModifiers::CONTROL,
+        )));
         for a in &listed {
             assert!(decoded.contains(a), "{a:?} has no key");
         }
@@ -1063,7 +1087,7 @@ mod tests {
         }
         assert_eq!(
             action_for(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL)),
-            Some(Action::Quit)
+            Some(Action::Interrupt)
         );
         let mut release = key(KeyCode::Char('q'));
         release.kind = KeyEventKind::Release;
@@ -1243,20 +1267,34 @@ mod tests {
         assert_eq!(app.camera().pitch_deg, 90.0 - TURN_STEP_DEG);
     }
 
+    /// A bus of the rig's servos, in memory, each at `at`.
+    fn mock_bus(rig: &Rig, at: Ticks) -> crate::mock_bus::MockBus {
+        crate::mock_bus::MockBus::new(
+            rig.servos()
+                .map(|s| crate::mock_bus::MockServo::new(s.id(), s.model.number, at))
+                .collect(),
+        )
+    }
+
     #[test]
     fn goals_follow_the_edited_state_within_the_step_limit() {
         let rig = rig("openmanipulator-x.toml");
         let mut app = App::new(&rig, ViewDir::Front).unwrap();
         app.apply(Action::PreviousKeyPose);
-        let mut app = app.with_streaming(Streaming::new(&rig, "test", None));
+        let start = vec![Ticks::CENTER; rig.servo_map.len()];
+        let mut app = app.with_streaming(Streaming::new(&rig, "test", &start).unwrap());
         let base: Vec<(u8, i32)> = app.streaming().unwrap().goals().collect();
-        assert_eq!(base.len(), rig.servos.len());
+        assert_eq!(base.len(), rig.servo_map.len());
         assert!(base.iter().all(|(_, t)| *t == 2048), "{base:?}");
         assert!(app
             .stream_lines(2)
             .iter()
             .any(|l| l.contains("goals 11:2048 12:2048 (+3 more)")));
+        let mut bus = mock_bus(&rig, Ticks::CENTER);
         app.apply(Action::NextKeyPose);
+        // Key presses do not move the goals; the frame sent does, by one step at most.
+        assert_eq!(app.streaming().unwrap().goals().collect::<Vec<_>>(), base);
+        app.stream(&mut bus);
         let reach: Vec<(u8, i32)> = app.streaming().unwrap().goals().collect();
         assert_ne!(reach, base);
         let step = rig.max_step_ticks.unwrap() as i32;
@@ -1265,8 +1303,40 @@ mod tests {
             .zip(&base)
             .all(|(a, b)| (a.1 - b.1).abs() <= step));
         assert!(app.streaming().unwrap().flags().slewed);
+        assert_eq!(bus.goal_frames().len(), 1);
         app.apply(Action::ResumeStreaming);
         assert_eq!(app.status(), "streaming resumed");
+    }
+
+    #[test]
+    fn many_keys_and_ticks_between_two_frames_still_move_one_step() {
+        let rig = rig("openmanipulator-x.toml");
+        let start = vec![Ticks::CENTER; rig.servo_map.len()];
+        let mut app = App::new(&rig, ViewDir::Front)
+            .unwrap()
+            .with_streaming(Streaming::new(&rig, "test", &start).unwrap());
+        app.apply(Action::PreviousKeyPose);
+        let mut bus = mock_bus(&rig, Ticks::CENTER);
+        let step = rig.max_step_ticks.unwrap();
+        for _ in 0..20 {
+            for _ in 0..7 {
+                app.apply(Action::NextKeyPose);
+                app.tick(1.0 / 30.0);
+            }
+            app.stream(&mut bus);
+        }
+        let frames = bus.goal_frames();
+        assert_eq!(frames.len(), 20);
+        let mut previous: Vec<Ticks> = start.clone();
+        for frame in &frames {
+            for ((_, goal), prev) in frame.iter().zip(&previous) {
+                assert!(goal.distance(*prev) <= step, "{prev} -> {goal}");
+            }
+            previous = frame.iter().map(|(_, t)| *t).collect();
+        }
+        assert!(frames
+            .iter()
+            .any(|f| f.iter().any(|(_, t)| *t != Ticks::CENTER)));
     }
 
     #[test]

@@ -16,8 +16,9 @@ pub mod projection;
 pub use app::{Action, App, AppError, Streaming};
 pub use projection::{Camera, Projection, ViewDir};
 
-use crate::bus::ServoBus;
 use crate::rig::Rig;
+use crate::signals::{Signal, Stop};
+use crate::stream::Bus;
 use anyhow::Context as _;
 use armature_core::servo::Ticks;
 use crossterm::event::{self, Event};
@@ -32,28 +33,65 @@ use std::time::{Duration, Instant};
 /// The default frame rate.
 pub const DEFAULT_RATE_HZ: f64 = 30.0;
 
+/// The bus the viewer streams to, with where the servos stood when torque went on.
+pub struct ViewBus<'b, 'c> {
+    /// The bus.
+    pub bus: &'b mut Bus<'c>,
+    /// The servos' present positions in rig order (from `stream::check_servos`), so the
+    /// first goals move at most one step from where the servos are.
+    pub present: Vec<Ticks>,
+    /// What the screen calls the bus.
+    pub target: String,
+}
+
 /// How `run_view` runs.
-pub struct ViewOptions<'b> {
+pub struct ViewOptions<'b, 'c> {
     /// The bus to stream the edited state to (`None`: view only).
-    pub bus: Option<&'b mut ServoBus>,
-    /// The servos' present positions in rig order (from `stream::preflight`), so the first
-    /// goals move at most one step from where the servos are.
-    pub present: Option<Vec<Ticks>>,
+    pub bus: Option<ViewBus<'b, 'c>>,
     /// Frames per second (clamped to 1..=240; anything else gives the default).
     pub rate_hz: f64,
     /// The view to start with.
     pub view: ViewDir,
+    /// Raised by SIGINT, SIGTERM and SIGHUP: the viewer then ends within a frame, with the
+    /// terminal restored.
+    pub stop: Stop,
 }
 
-impl Default for ViewOptions<'_> {
+impl Default for ViewOptions<'_, '_> {
     fn default() -> Self {
         ViewOptions {
             bus: None,
-            present: None,
             rate_hz: DEFAULT_RATE_HZ,
             view: ViewDir::Front,
+            stop: Stop::new(),
         }
     }
+}
+
+/// How the viewer ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ViewEnd {
+    /// The user quit (q or Esc).
+    Quit,
+    /// A signal, or Ctrl-C typed in the viewer.
+    Signal(Signal),
+}
+
+/// Why the viewer cannot run here.
+#[derive(Debug, thiserror::Error)]
+#[error("the viewer needs an interactive terminal, and standard {0} is not one (run it in a terminal, without redirecting it)")]
+pub struct NotATerminal(&'static str);
+
+/// Checks that standard input and output are a terminal: call before touching servos.
+pub fn check_terminal() -> Result<(), NotATerminal> {
+    use std::io::IsTerminal as _;
+    if !io::stdin().is_terminal() {
+        return Err(NotATerminal("input"));
+    }
+    if !io::stdout().is_terminal() {
+        return Err(NotATerminal("output"));
+    }
+    Ok(())
 }
 
 /// Where the loop's input comes from: the terminal, or a script in tests.
@@ -75,15 +113,16 @@ impl EventSource for TerminalEvents {
     }
 }
 
-/// Runs the viewer on the terminal until the user quits. With `options.bus`, the edited
-/// state streams to the servos through [`crate::stream::GoalStream`] (joint limits and the
-/// rig's step limit apply); a bus error stops streaming, not the viewer.
-pub fn run_view(rig: &Rig, options: ViewOptions<'_>) -> anyhow::Result<()> {
+/// Runs the viewer on the terminal until the user quits or a signal comes. With
+/// `options.bus`, the edited state streams to the servos through core's goal stage (joint
+/// limits and the rig's step limit apply); a bus error stops streaming, not the viewer.
+pub fn run_view(rig: &Rig, options: ViewOptions<'_, '_>) -> anyhow::Result<ViewEnd> {
+    check_terminal()?;
     let mut app = App::new(rig, options.view)?;
-    let bus = options.bus;
-    if let Some(b) = bus.as_deref() {
-        let target = b.path().display().to_string();
-        app = app.with_streaming(Streaming::new(rig, target, options.present.as_deref()));
+    let mut bus = None;
+    if let Some(b) = options.bus {
+        app = app.with_streaming(Streaming::new(rig, b.target, &b.present)?);
+        bus = Some(b.bus);
     }
     let guard = TerminalGuard::enter()
         .context("cannot take over the terminal (the viewer needs an interactive one)")?;
@@ -97,6 +136,7 @@ pub fn run_view(rig: &Rig, options: ViewOptions<'_>) -> anyhow::Result<()> {
         &mut TerminalEvents,
         options.rate_hz,
         None,
+        &options.stop,
     );
     drop(terminal);
     drop(guard);
@@ -116,23 +156,30 @@ fn period_for(rate_hz: f64) -> Duration {
 /// The viewer's loop on any backend and event source, until quit (or `max_frames` frames,
 /// for tests). Each frame: draw, read input until the next deadline, advance by the
 /// frames that are due (late frames are caught up in one longer step, not replayed), and
-/// stream.
+/// stream one frame. Ends on quit, on a signal raised on `stop`, or after `max_frames`.
 pub fn run_loop<B: Backend, E: EventSource>(
     terminal: &mut Terminal<B>,
     app: &mut App<'_>,
-    mut bus: Option<&mut ServoBus>,
+    mut bus: Option<&mut Bus<'_>>,
     events: &mut E,
     rate_hz: f64,
     max_frames: Option<u64>,
-) -> io::Result<()> {
+    stop: &Stop,
+) -> io::Result<ViewEnd> {
     let period = period_for(rate_hz);
     let period_s = period.as_secs_f64();
     let start = Instant::now();
     let mut frame: u64 = 0;
     loop {
+        if let Some(signal) = stop.signal() {
+            return Ok(ViewEnd::Signal(signal));
+        }
         terminal.draw(|f| draw::draw(f, app))?;
-        if app.should_quit() || max_frames.is_some_and(|m| frame >= m) {
-            return Ok(());
+        if let Some(end) = app.end() {
+            return Ok(end);
+        }
+        if max_frames.is_some_and(|m| frame >= m) {
+            return Ok(ViewEnd::Quit);
         }
         let next = frame + 1;
         let deadline = start + period.mul_f64(next as f64);
@@ -147,7 +194,7 @@ pub fn run_loop<B: Backend, E: EventSource>(
             match events.next_event(left)? {
                 Some(Event::Key(key)) => {
                     app.handle_key(key);
-                    if app.should_quit() {
+                    if app.should_quit() || stop.signal().is_some() {
                         break;
                     }
                 }

@@ -1,0 +1,537 @@
+//! The command line: every command's arguments (clap), and the checks that turn a value
+//! clap accepted into one the tool can use, or into a message that says what is wrong and
+//! what would do. Nothing here touches a servo; every check runs before the bus is opened.
+
+use crate::stream::OnExit;
+use crate::view::ViewDir;
+use armature_core::dynamixel::control_table as ct;
+use armature_core::dynamixel::ServoId;
+use armature_core::state::InterpolationMode;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::{Path, PathBuf};
+
+/// Slowest frame rate `play` takes.
+pub const MIN_RATE_HZ: f64 = 0.1;
+/// Fastest frame rate `play` takes.
+pub const MAX_RATE_HZ: f64 = 10_000.0;
+/// Fastest frame rate of the viewer.
+pub const MAX_VIEW_RATE_HZ: f64 = 240.0;
+/// Longest `play --duration`: a day.
+pub const MAX_DURATION_S: f64 = 86_400.0;
+/// Most passes `play --loops` takes.
+pub const MAX_LOOPS: u32 = 1_000_000;
+/// Largest clip time `pose` and `render` take, seconds (f32 keeps milliseconds up there).
+pub const MAX_TIME_S: f64 = 1_000_000.0;
+
+/// A value on the command line that cannot be used; exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct ArgError(pub String);
+
+fn bad(msg: impl Into<String>) -> ArgError {
+    ArgError(msg.into())
+}
+
+/// A number for a message: as written for ordinary magnitudes, in scientific notation for
+/// huge or tiny ones.
+pub fn number(v: f64) -> String {
+    crate::rig::number(v)
+}
+
+/// `--rate`: finite, within `min..=max`.
+pub fn check_rate(rate: f64, min: f64, max: f64) -> Result<f64, ArgError> {
+    if rate.is_finite() && (min..=max).contains(&rate) {
+        Ok(rate)
+    } else {
+        Err(bad(format!(
+            "--rate {} Hz is out of range: give {} to {} frames per second",
+            number(rate),
+            number(min),
+            number(max)
+        )))
+    }
+}
+
+/// `--duration`: finite, above 0, at most [`MAX_DURATION_S`].
+pub fn check_duration(d: f64) -> Result<f64, ArgError> {
+    if d.is_finite() && d > 0.0 && d <= MAX_DURATION_S {
+        Ok(d)
+    } else {
+        Err(bad(format!(
+            "--duration {} s is out of range: give more than 0 and at most {} seconds",
+            number(d),
+            number(MAX_DURATION_S)
+        )))
+    }
+}
+
+/// `--loops`: 1 to [`MAX_LOOPS`].
+pub fn check_loops(n: u32) -> Result<u32, ArgError> {
+    if (1..=MAX_LOOPS).contains(&n) {
+        Ok(n)
+    } else {
+        Err(bad(format!(
+            "--loops {n} is out of range: give 1 to {MAX_LOOPS} passes"
+        )))
+    }
+}
+
+/// `--time` of `pose` and `render`: finite, within ±[`MAX_TIME_S`].
+pub fn check_time(t: f64) -> Result<f32, ArgError> {
+    if t.is_finite() && t.abs() <= MAX_TIME_S {
+        Ok(t as f32)
+    } else {
+        Err(bad(format!(
+            "--time {} s is out of range: give a number of seconds within ±{}",
+            number(t),
+            number(MAX_TIME_S)
+        )))
+    }
+}
+
+/// `--baud`: one of the rates X-series servos use.
+pub fn check_baud(baud: u32) -> Result<u32, ArgError> {
+    if ct::baud_code(baud).is_some() {
+        return Ok(baud);
+    }
+    let rates: Vec<String> = (0..=7u8)
+        .filter_map(ct::baud_rate)
+        .map(|r| r.to_string())
+        .collect();
+    Err(bad(format!(
+        "--baud {baud} is not a rate Dynamixel X-series servos use (one of {})",
+        rates.join(", ")
+    )))
+}
+
+fn one_id(text: &str, whole: &str) -> Result<u8, ArgError> {
+    let t = text.trim();
+    if t.is_empty() {
+        return Err(bad(format!(
+            "--ids {whole}: an empty item (two commas, or a dash with no number)"
+        )));
+    }
+    match t.parse::<u64>() {
+        Ok(v) if v <= u64::from(ServoId::MAX) => Ok(v as u8),
+        Ok(v) => Err(bad(format!(
+            "--ids {whole}: ID {v} is out of range (0..={}; 254 is the broadcast ID, not a servo)",
+            ServoId::MAX
+        ))),
+        Err(_) => Err(bad(format!(
+            "--ids {whole}: '{t}' is not an ID (give numbers, ranges A-B, separated by commas)"
+        ))),
+    }
+}
+
+/// `--ids`: a list of IDs and ranges ("1,2,5", "0-252", "1-3,7"), each ID one servo's
+/// (0..=252), none twice, in the order given.
+pub fn parse_ids(s: &str) -> Result<Vec<ServoId>, ArgError> {
+    let mut out: Vec<ServoId> = Vec::new();
+    if s.trim().is_empty() {
+        return Err(bad("--ids: no IDs given"));
+    }
+    for part in s.split(',') {
+        let (lo, hi) = match part.split_once('-') {
+            Some((a, b)) => (one_id(a, s)?, one_id(b, s)?),
+            None => {
+                let v = one_id(part, s)?;
+                (v, v)
+            }
+        };
+        if lo > hi {
+            return Err(bad(format!(
+                "--ids {s}: the range {} runs backwards",
+                part.trim()
+            )));
+        }
+        for id in lo..=hi {
+            let Some(id) = ServoId::new(id) else {
+                continue; // unreachable: every number here is at most 252
+            };
+            if out.contains(&id) {
+                return Err(bad(format!("--ids {s}: ID {id} is given twice")));
+            }
+            out.push(id);
+        }
+    }
+    Ok(out)
+}
+
+/// What `render` writes, by the output's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PictureFormat {
+    /// `.svg`.
+    Svg,
+    /// `.png`.
+    Png,
+}
+
+/// `render --out`: a name ending in `.svg` or `.png` (any case).
+pub fn picture_format(path: &Path) -> Result<PictureFormat, ArgError> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("svg") => Ok(PictureFormat::Svg),
+        Some(e) if e.eq_ignore_ascii_case("png") => Ok(PictureFormat::Png),
+        Some(e) => Err(bad(format!(
+            "--out {}: armature writes .svg or .png pictures, not .{e}",
+            path.display()
+        ))),
+        None => Err(bad(format!(
+            "--out {}: name the picture FILE.svg or FILE.png",
+            path.display()
+        ))),
+    }
+}
+
+/// The whole command line.
+#[derive(Parser)]
+#[command(
+    name = "armature",
+    version,
+    about = "Hierarchical pose-to-pose animation for Dynamixel servo rigs",
+    long_about = "Loads a rig (joints, key poses, clips and a servo map, in TOML), runs the \
+                  four-phase update (interpolate, concatenate, convert, forward kinematics) \
+                  and streams the joint angles to ROBOTIS Dynamixel servos over Protocol 2.0. \
+                  Without --port, `play` streams to a built-in virtual servo bus.\n\n\
+                  Exit codes: 0 success; 1 a failure while running (bus fault, missing servo, \
+                  a write that failed); 2 bad input (arguments, rig file); 130, 143, 129 ended \
+                  by SIGINT (Ctrl-C), SIGTERM, SIGHUP, after the exit policy ran.",
+    after_help = "Examples:\n  armature play rigs/openmanipulator-x.toml\n  armature pose rigs/openmanipulator-x.toml --key reach_forward\n  armature ports\n  armature scan --port /dev/ttyUSB0"
+)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Every command.
+#[derive(Subcommand)]
+pub enum Command {
+    /// Stream a clip to the servos of a rig.
+    #[command(
+        after_help = "Examples:\n  armature play rigs/openmanipulator-x.toml                 # virtual servos\n  armature play rigs/openmanipulator-x.toml --clip wave --loops 3 --port /dev/ttyUSB0\n  armature play rigs/humanoid.toml --interp step --duration 5 --log run.csv\n\nBefore streaming, every servo of the rig is pinged, its model and operating mode \
+checked and its present position read; Goal Position is set to it, then torque is enabled, \
+so nothing moves then. A servo outside its joint limits is eased in at max_step_ticks per \
+frame (or refused with --refuse-outside-limits). Goals are clamped to each joint's limits \
+and move at most the rig's max_step_ticks per frame; a late frame is dropped, never sent in \
+a burst. On a fault, a signal or a closed output, streaming stops and --on-exit applies."
+    )]
+    Play(PlayArgs),
+    /// Compute one pose and print every joint and servo.
+    #[command(
+        after_help = "Examples:\n  armature pose rigs/openmanipulator-x.toml --key look_left\n  armature pose rigs/humanoid.toml --clip key_poses --time 1.5 --interp lerp --json"
+    )]
+    Pose(PoseArgs),
+    /// Ping every ID on a bus and list what answers.
+    #[command(
+        after_help = "Examples:\n  armature scan --port /dev/ttyUSB0\n  armature scan --port /dev/ttyUSB0 --baud 57600 --ids 1-20\n  armature scan --sim --ids 0-20                       # a throw-away virtual bus"
+    )]
+    Scan(ScanArgs),
+    /// List serial ports, marking likely Dynamixel adapters.
+    #[command(after_help = "Example:\n  armature ports")]
+    Ports,
+    /// Turn the torque of a rig's servos on or off.
+    #[command(
+        after_help = "Examples:\n  armature torque off rigs/openmanipulator-x.toml --port /dev/ttyUSB0\n\nIt needs --port (or --sim, for a throw-away virtual bus). It prints one line per servo \
+that acknowledged, and exits 1 if any did not."
+    )]
+    Torque(TorqueArgs),
+    /// Open the interactive terminal viewer of a rig's hierarchy states.
+    #[command(
+        after_help = "Examples:\n  armature view rigs/humanoid.toml\n  armature view rigs/openmanipulator-x.toml --sim          # stream to virtual servos\n  armature view rigs/openmanipulator-x.toml --port /dev/ttyUSB0\n\nThree states are shown: the base pose, a key pose flipped by hand, and a clip \
+controller. The keys are listed on screen. With --port or --sim the edited state's joint \
+angles stream to the servos (joint limits and the rig's max_step_ticks apply); torque is \
+held when the viewer ends. It needs a terminal: standard input and output must not be \
+redirected."
+    )]
+    View(ViewArgs),
+    /// Draw a pose to an SVG or PNG picture.
+    #[command(
+        after_help = "Examples:\n  armature render rigs/humanoid.toml --key arms_raised --out arms.png\n  armature render rigs/openmanipulator-x.toml --clip demo --time 2.5 --view side --names --out arm.svg"
+    )]
+    Render(RenderArgs),
+    /// Serve virtual Dynamixel servos on a pseudo-terminal (same options as armature-sim).
+    #[command(
+        after_help = "Example:\n  armature sim --ids 11,12,13,14,15 --model XM430-W350\n  # then, in another terminal, with the printed path:\n  armature scan --port /dev/pts/4"
+    )]
+    Sim(armature_sim::SimArgs),
+}
+
+/// Where the servos are.
+#[derive(Args)]
+pub struct BusArgs {
+    /// Serial port of the servo bus (e.g. /dev/ttyUSB0); without it, a virtual bus.
+    #[arg(long, value_name = "PATH")]
+    pub port: Option<PathBuf>,
+    /// Bus rate in bits per second (default: the rig's, else 1000000).
+    #[arg(long, value_name = "BPS")]
+    pub baud: Option<u32>,
+}
+
+/// Step or lerp.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Interp {
+    /// Hold each key pose until the next keyframe.
+    Step,
+    /// Blend linearly between key poses.
+    Lerp,
+}
+
+impl From<Interp> for InterpolationMode {
+    fn from(i: Interp) -> Self {
+        match i {
+            Interp::Step => InterpolationMode::Step,
+            Interp::Lerp => InterpolationMode::Lerp,
+        }
+    }
+}
+
+/// `armature play`.
+#[derive(Args)]
+pub struct PlayArgs {
+    /// The rig file (TOML).
+    pub rig: PathBuf,
+    /// The clip to play (default: the rig's first).
+    #[arg(long, value_name = "NAME")]
+    pub clip: Option<String>,
+    /// The bus.
+    #[command(flatten)]
+    pub bus: BusArgs,
+    /// Frames per second, 0.1 to 10000.
+    #[arg(
+        long,
+        default_value_t = 100.0,
+        value_name = "HZ",
+        allow_negative_numbers = true
+    )]
+    pub rate: f64,
+    /// Seconds of animation to stream (at most 86400).
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        conflicts_with = "loops",
+        allow_negative_numbers = true
+    )]
+    pub duration: Option<f64>,
+    /// Passes through the clip (default 1).
+    #[arg(long, value_name = "N")]
+    pub loops: Option<u32>,
+    /// How the pose between keyframes is made.
+    #[arg(long, value_enum, default_value = "lerp")]
+    pub interp: Interp,
+    /// What torque does when streaming ends (also after a fault or a signal).
+    #[arg(long, value_enum, default_value = "hold")]
+    pub on_exit: OnExit,
+    /// Write one CSV row per frame (time, goal ticks, present ticks when read).
+    #[arg(long, value_name = "FILE.csv")]
+    pub log: Option<PathBuf>,
+    /// Read present positions every N frames for the tracking error (0: never).
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    pub read_every: u32,
+    /// Stop after this many failed reads of one servo in a row.
+    #[arg(long, default_value_t = 10, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub max_missed_reads: u32,
+    /// Refuse to start (exit 1) when a servo stands outside its joint limits, instead of
+    /// easing it in.
+    #[arg(long)]
+    pub refuse_outside_limits: bool,
+}
+
+/// Which pose `pose` and `render` compute: a key pose, or a clip at a time.
+#[derive(Args)]
+#[command(group(clap::ArgGroup::new("which").args(["key", "clip"])))]
+pub struct PoseSelect {
+    /// A key pose by name or index (0 or "base" is the base pose).
+    #[arg(long, value_name = "K")]
+    pub key: Option<String>,
+    /// A clip, sampled at --time.
+    #[arg(long, value_name = "NAME", requires = "time")]
+    pub clip: Option<String>,
+    /// Clip time in seconds.
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        requires = "clip",
+        allow_negative_numbers = true
+    )]
+    pub time: Option<f64>,
+    /// Interpolation for --clip.
+    #[arg(long, value_enum, default_value = "step")]
+    pub interp: Interp,
+}
+
+/// `armature pose`.
+#[derive(Args)]
+pub struct PoseArgs {
+    /// The rig file (TOML).
+    pub rig: PathBuf,
+    /// Which pose.
+    #[command(flatten)]
+    pub which: PoseSelect,
+    /// Print one JSON object instead of tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `armature view`.
+#[derive(Args)]
+pub struct ViewArgs {
+    /// The rig file (TOML).
+    pub rig: PathBuf,
+    /// Stream the edited state to the servos on this serial port.
+    #[arg(long, value_name = "PATH", conflicts_with = "sim")]
+    pub port: Option<PathBuf>,
+    /// Stream the edited state to a virtual servo bus with the rig's servos.
+    #[arg(long)]
+    pub sim: bool,
+    /// Bus rate in bits per second (default: the rig's).
+    #[arg(long, value_name = "BPS")]
+    pub baud: Option<u32>,
+    /// The view to start with.
+    #[arg(long, value_enum, default_value = "front")]
+    pub view: ViewDir,
+    /// Frames per second of the viewer (and of streaming), 1 to 240.
+    #[arg(
+        long,
+        default_value_t = 30.0,
+        value_name = "HZ",
+        allow_negative_numbers = true
+    )]
+    pub rate: f64,
+}
+
+/// `armature render`.
+#[derive(Args)]
+pub struct RenderArgs {
+    /// The rig file (TOML).
+    pub rig: PathBuf,
+    /// Which pose.
+    #[command(flatten)]
+    pub which: PoseSelect,
+    /// Where the camera looks from.
+    #[arg(long, value_enum, default_value = "front")]
+    pub view: ViewDir,
+    /// Write joint names next to the joints.
+    #[arg(long)]
+    pub names: bool,
+    /// The picture to write: FILE.svg, or FILE.png for a PNG.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+}
+
+/// `armature scan`.
+#[derive(Args)]
+pub struct ScanArgs {
+    /// Serial port of the servo bus.
+    #[arg(
+        long,
+        value_name = "PATH",
+        required_unless_present = "sim",
+        conflicts_with = "sim"
+    )]
+    pub port: Option<PathBuf>,
+    /// Scan a throw-away virtual bus (servos 1..=5) instead of a port.
+    #[arg(long)]
+    pub sim: bool,
+    /// Bus rate in bits per second.
+    #[arg(long, default_value_t = 1_000_000, value_name = "BPS")]
+    pub baud: u32,
+    /// IDs to ping: a range "A-B" or a list "1,2,5", within 0..=252.
+    #[arg(long, default_value = "0-252", value_name = "IDS")]
+    pub ids: String,
+}
+
+/// On or off.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum OnOff {
+    /// Torque on.
+    On,
+    /// Torque off.
+    Off,
+}
+
+/// `armature torque`.
+#[derive(Args)]
+pub struct TorqueArgs {
+    /// On or off.
+    #[arg(value_enum)]
+    pub state: OnOff,
+    /// The rig file (TOML).
+    pub rig: PathBuf,
+    /// Serial port of the servo bus.
+    #[arg(
+        long,
+        value_name = "PATH",
+        required_unless_present = "sim",
+        conflicts_with = "sim"
+    )]
+    pub port: Option<PathBuf>,
+    /// Use a throw-away virtual bus with the rig's servos instead of a port.
+    #[arg(long)]
+    pub sim: bool,
+    /// Bus rate in bits per second (default: the rig's).
+    #[arg(long, value_name = "BPS")]
+    pub baud: Option<u32>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ids(s: &str) -> Result<Vec<u8>, String> {
+        parse_ids(s)
+            .map(|v| v.into_iter().map(ServoId::get).collect())
+            .map_err(|e| e.0)
+    }
+
+    #[test]
+    fn id_lists_are_strict() {
+        assert_eq!(ids("1,2,5"), Ok(vec![1, 2, 5]));
+        assert_eq!(ids("250-252").unwrap(), vec![250, 251, 252]);
+        assert!(ids("254-254").unwrap_err().contains("broadcast"));
+        assert!(ids("11,254")
+            .unwrap_err()
+            .contains("ID 254 is out of range"));
+        assert!(ids("0-300")
+            .unwrap_err()
+            .contains("ID 300 is out of range (0..=252"));
+        assert!(ids("1,,2").unwrap_err().contains("empty item"));
+        assert!(ids("11,11").unwrap_err().contains("ID 11 is given twice"));
+        assert!(ids("5-3").unwrap_err().contains("runs backwards"));
+        assert!(ids("x").unwrap_err().contains("'x' is not an ID"));
+        assert!(ids("").unwrap_err().contains("no IDs"));
+        assert!(ids("99999999999999999999")
+            .unwrap_err()
+            .contains("not an ID"));
+    }
+
+    #[test]
+    fn numbers_are_checked_for_range_not_only_sign() {
+        assert!(check_rate(1e-9, MIN_RATE_HZ, MAX_RATE_HZ).is_err());
+        assert!(check_rate(f64::NAN, MIN_RATE_HZ, MAX_RATE_HZ).is_err());
+        assert!(check_rate(0.1, MIN_RATE_HZ, MAX_RATE_HZ).is_ok());
+        assert!(check_duration(1e30).unwrap_err().0.contains("1e30 s"));
+        assert!(check_duration(0.0).is_err());
+        assert!(check_loops(0).is_err());
+        assert!(check_time(1e300)
+            .unwrap_err()
+            .0
+            .contains("1e300 s is out of range"));
+        assert!(check_time(-2.5).is_ok());
+        assert!(check_baud(0).is_err());
+        assert!(check_baud(57_600).is_ok());
+    }
+
+    #[test]
+    fn pictures_are_svg_or_png() {
+        assert_eq!(
+            picture_format(Path::new("a.PNG")).unwrap(),
+            PictureFormat::Png
+        );
+        assert_eq!(
+            picture_format(Path::new("a.svg")).unwrap(),
+            PictureFormat::Svg
+        );
+        assert!(picture_format(Path::new("a.jpg")).is_err());
+        assert!(picture_format(Path::new("a")).is_err());
+    }
+}

@@ -1,0 +1,94 @@
+//! `play --log`: one CSV row per frame sent, `frame,time_s,goal_<id>...,present_<id>...`,
+//! the present columns filled on the frames whose Sync Read was answered in time.
+//!
+//! The file is created before any servo is touched, so a bad path is found while the arm
+//! is still as it was.
+
+use armature_core::dynamixel::ServoId;
+use armature_core::servo::Ticks;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Why the log could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write the log {}", path.display())]
+pub struct LogError {
+    /// The log file.
+    pub path: PathBuf,
+    /// What the system said.
+    pub source: std::io::Error,
+}
+
+/// An open CSV log.
+pub struct CsvLog {
+    out: std::io::BufWriter<std::fs::File>,
+    path: PathBuf,
+    servos: usize,
+    line: String,
+}
+
+impl CsvLog {
+    /// Creates (or truncates) `path` and writes the header for `ids`.
+    pub fn create(path: &Path, ids: &[ServoId]) -> Result<CsvLog, LogError> {
+        let file = std::fs::File::create(path).map_err(|source| LogError {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut log = CsvLog {
+            out: std::io::BufWriter::new(file),
+            path: path.to_path_buf(),
+            servos: ids.len(),
+            line: String::new(),
+        };
+        log.line.push_str("frame,time_s");
+        for id in ids {
+            let _ = write!(log.line, ",goal_{}", id.get());
+        }
+        for id in ids {
+            let _ = write!(log.line, ",present_{}", id.get());
+        }
+        log.flush_line()?;
+        Ok(log)
+    }
+
+    fn flush_line(&mut self) -> Result<(), LogError> {
+        self.line.push('\n');
+        let r = self.out.write_all(self.line.as_bytes());
+        self.line.clear();
+        r.map_err(|source| LogError {
+            path: self.path.clone(),
+            source,
+        })
+    }
+
+    /// One row: the frame, its clip time, the goals sent and, when a read was answered, the
+    /// present positions.
+    pub fn row(
+        &mut self,
+        frame: u64,
+        time_s: f64,
+        goals: &[Ticks],
+        present: Option<&[Ticks]>,
+    ) -> Result<(), LogError> {
+        let _ = write!(self.line, "{frame},{time_s:.6}");
+        for g in goals {
+            let _ = write!(self.line, ",{}", g.0);
+        }
+        match present {
+            Some(p) => p.iter().for_each(|t| {
+                let _ = write!(self.line, ",{}", t.0);
+            }),
+            None => (0..self.servos).for_each(|_| self.line.push(',')),
+        }
+        self.flush_line()
+    }
+
+    /// Writes out what is buffered.
+    pub fn finish(&mut self) -> Result<(), LogError> {
+        self.out.flush().map_err(|source| LogError {
+            path: self.path.clone(),
+            source,
+        })
+    }
+}
