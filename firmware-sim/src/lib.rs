@@ -9,10 +9,9 @@
 //! argument, replies go to a sink. The std side ([`bus`]) runs it on a pty in a thread;
 //! [`cli`] holds the options of the `armature-sim` binary.
 //!
-//! [`qemu`] builds the Cortex-M4F firmware in `firmware/` (its own workspace, cross-built with
-//! Debian's toolchain) and runs it under QEMU with UART0 wired to a host endpoint (a file or
-//! a virtual bus's pty), returning the semihosting report and the UART bytes; it also
-//! measures the firmware's budgets.
+//! The Cortex-M4F firmware in `firmware/` is built and run under QEMU by the dev-only
+//! `armature-fw-runner` (`runner/`), which this crate's firmware tests use; the library
+//! itself, which the `armature` CLI links for its virtual servos, carries none of it.
 //!
 //! ```no_run
 //! use armature_sim::{BusConfig, VirtualBus};
@@ -31,8 +30,6 @@ pub mod bus;
 pub mod cli;
 mod error;
 pub mod fault;
-#[cfg(unix)]
-pub mod qemu;
 pub mod servo;
 
 pub use bus::{

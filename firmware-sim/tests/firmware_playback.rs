@@ -15,7 +15,7 @@ mod playback;
 use armature_core::dynamixel::{self, ServoId};
 use armature_core::rigs::openmanipulator_x as rig;
 use armature_core::servo::Ticks;
-use armature_sim::qemu;
+use armature_fw_runner as runner;
 
 #[test]
 fn firmware_constants_match_the_rig_file_and_the_host() {
@@ -36,7 +36,7 @@ fn firmware_constants_match_the_rig_file_and_the_host() {
 
 #[test]
 fn firmware_playback_equals_the_host_expectation() {
-    let ticks = qemu::DEFAULT_TICKS;
+    let ticks = runner::DEFAULT_TICKS;
     let expected = support::expected_goal_ticks(ticks);
     let mut p = playback::Playback::new();
     for (tick, want) in expected.frames.iter().enumerate() {
@@ -78,7 +78,7 @@ fn seeded_firmware_playback_equals_the_host_expectation_from_the_same_start() {
 
 #[test]
 fn expectation_starts_centred_moves_every_servo_and_respects_limits() {
-    let expected = support::expected_goal_ticks(qemu::DEFAULT_TICKS);
+    let expected = support::expected_goal_ticks(runner::DEFAULT_TICKS);
     let step = i32::try_from(support::rig_file_max_step_ticks()).unwrap();
     let first = &expected.frames[0];
     assert!(first.iter().all(|&(_, t)| t == 2048), "frame 0: {first:?}");

@@ -18,7 +18,9 @@ mod support;
 
 use armature_core::dynamixel::{self, ErrorField, ServoId};
 use armature_core::servo::Ticks;
-use armature_sim::qemu::{self, BuildOptions, EmulatedClock, RunOptions, RunOutput, Serial};
+use armature_fw_runner::{
+    self as runner, BuildOptions, EmulatedClock, RunOptions, RunOutput, Serial,
+};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 use std::time::Duration;
@@ -26,7 +28,7 @@ use std::time::Duration;
 /// One build for every test here (a first build takes about a minute).
 fn firmware() -> PathBuf {
     static ELF: OnceLock<Result<PathBuf, String>> = OnceLock::new();
-    ELF.get_or_init(|| qemu::build_firmware(&BuildOptions::default()).map_err(|e| e.to_string()))
+    ELF.get_or_init(|| runner::build_firmware(&BuildOptions::default()).map_err(|e| e.to_string()))
         .clone()
         .unwrap_or_else(|e| panic!("{e}"))
 }
@@ -46,10 +48,10 @@ fn firmware_streams_sync_writes_matching_host_core() {
     if !support::toolchain_or_skip("firmware_streams_sync_writes_matching_host_core") {
         return;
     }
-    let out = qemu::run_firmware(&firmware(), &RunOptions::default()).expect("run firmware");
+    let out = runner::run_firmware(&firmware(), &RunOptions::default()).expect("run firmware");
     assert_clean_exit(&out);
     let report = out.report().expect("report");
-    let ticks = qemu::DEFAULT_TICKS;
+    let ticks = runner::DEFAULT_TICKS;
     assert_eq!(report.get("ticks").unwrap(), u64::from(ticks));
     assert_eq!(report.get("frames").unwrap(), u64::from(ticks));
     assert_eq!(report.get("uart_bytes").unwrap(), out.uart.len() as u64);
@@ -131,11 +133,11 @@ fn firmware_meets_budgets() {
         return;
     }
     let elf = firmware();
-    let out = qemu::run_firmware(&elf, &RunOptions::default()).expect("run firmware");
+    let out = runner::run_firmware(&elf, &RunOptions::default()).expect("run firmware");
     assert_clean_exit(&out);
-    let budget = qemu::BudgetReport::from_run(
+    let budget = runner::BudgetReport::from_run(
         &elf,
-        qemu::elf_sizes(&elf).expect("ELF sizes"),
+        runner::elf_sizes(&elf).expect("ELF sizes"),
         &out.report().expect("report"),
     )
     .expect("budget figures");
@@ -203,7 +205,7 @@ fn firmware_uart_attaches_to_a_pty() {
             }
         }
     });
-    let out = qemu::run_firmware(
+    let out = runner::run_firmware(
         &elf,
         &RunOptions {
             serial: Serial::Tty(path),
@@ -217,7 +219,7 @@ fn firmware_uart_attaches_to_a_pty() {
     let got = reader.join().expect("reader");
     let packets = support::decode_stream(&got).expect("Sync Writes and Reads through the pty");
     let stream = support::split_stream(packets).expect("the firmware's stream");
-    assert_eq!(stream.writes.len(), qemu::DEFAULT_TICKS as usize);
+    assert_eq!(stream.writes.len(), runner::DEFAULT_TICKS as usize);
 }
 
 /// Where the stand-in servos of [`firmware_reads_present_positions_from_servos_on_a_pty`]
@@ -343,13 +345,13 @@ fn firmware_reads_present_positions_from_servos_on_a_pty() {
     // Real time: the servos answer in wall-clock time, the firmware waits in emulated time.
     let options = RunOptions::attached(path);
     assert_eq!(options.clock, EmulatedClock::RealTime);
-    let out = qemu::run_firmware(&elf, &options);
+    let out = runner::run_firmware(&elf, &options);
     done.store(true, std::sync::atomic::Ordering::Release);
     let log = peer.join().expect("stand-in servos");
     let out = out.expect("run firmware on a pty");
     assert_clean_exit(&out);
     let report = out.report().expect("report");
-    let ticks = qemu::DEFAULT_TICKS;
+    let ticks = runner::DEFAULT_TICKS;
     let figures = || {
         report
             .values
@@ -437,11 +439,11 @@ fn firmware_drives_the_virtual_servos() {
         .iter()
         .map(|&id| Ticks(bus.read_item(id, ct::PRESENT_POSITION).expect("present") as i32))
         .collect();
-    let out = qemu::run_firmware(&elf, &RunOptions::attached(bus.path().to_path_buf()))
+    let out = runner::run_firmware(&elf, &RunOptions::attached(bus.path().to_path_buf()))
         .expect("run firmware on the virtual bus");
     assert_clean_exit(&out);
     let report = out.report().expect("report");
-    let ticks = qemu::DEFAULT_TICKS;
+    let ticks = runner::DEFAULT_TICKS;
     assert_eq!(report.get("startup_positions_known").unwrap(), 5);
 
     let start: [Ticks; support::SERVO_COUNT] = start.try_into().expect("five servos");

@@ -9,7 +9,7 @@ use armature_core::clip::ClipController;
 use armature_core::rigs::openmanipulator_x as rig;
 use armature_core::servo::{GoalFlags, GoalShaper, ServoMap, TickRange, Ticks};
 use armature_core::state::{HierarchyState, InterpolationMode};
-use armature_sim::qemu;
+use armature_fw_runner as runner;
 use std::path::Path;
 
 /// One decoded Sync Write.
@@ -246,7 +246,7 @@ pub const SERVO_COUNT: usize = rig::SERVOS.len();
 /// The clip step per frame as the host's streaming loop computes it from the rate
 /// (`(1.0 / rate_hz) as f32` in `armature::stream::Animator`), at the firmware's 100 Hz.
 pub fn tick_dt_s() -> f32 {
-    (1.0 / f64::from(qemu::TICK_HZ)) as f32
+    (1.0 / f64::from(runner::TICK_HZ)) as f32
 }
 
 /// `[bus] max_step_ticks` of `rigs/openmanipulator-x.toml`, the rig file the host streams
@@ -328,11 +328,11 @@ pub fn expected_goal_ticks_from(ticks: u32, start: [Ticks; SERVO_COUNT]) -> Expe
 /// True when the embedded toolchain and QEMU are here. Otherwise the test is skipped with
 /// what to install, except under `CI=true`, where it must run: there this panics.
 pub fn toolchain_or_skip(test: &str) -> bool {
-    if qemu::toolchain_available() {
+    if runner::toolchain_available() {
         return true;
     }
-    let why = qemu::Error::ToolchainMissing {
-        missing: qemu::missing_tools(),
+    let why = runner::Error::ToolchainMissing {
+        missing: runner::missing_tools(),
     };
     if std::env::var("CI").as_deref() == Ok("true") {
         panic!("{test}: CI=true, so this test must run, but {why}");

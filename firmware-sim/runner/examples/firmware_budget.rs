@@ -3,25 +3,25 @@
 //! against the targets.
 //!
 //! ```sh
-//! cargo run -p armature-sim --example firmware_budget [-- TICKS]
+//! cargo run -p armature-fw-runner --example firmware_budget [-- TICKS]
 //! ```
 //!
 //! Exit status: 0 when every budget holds, 1 when one is exceeded, 2 when the firmware could
 //! not be built or run (a missing toolchain says what to install).
 
-use armature_sim::qemu::{self, BuildOptions};
+use armature_fw_runner::{self as runner, BuildOptions};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let ticks = match std::env::args().nth(1).map(|a| a.parse::<u32>()) {
-        None => qemu::DEFAULT_TICKS,
+        None => runner::DEFAULT_TICKS,
         Some(Ok(n)) if n > 0 => n,
         Some(_) => {
             eprintln!("usage: firmware_budget [TICKS]  (TICKS a positive number)");
             return ExitCode::from(2);
         }
     };
-    match qemu::measure_budget(&BuildOptions { ticks }) {
+    match runner::measure_budget(&BuildOptions { ticks }) {
         Ok(report) => {
             println!("{report}");
             let over = report.violations();

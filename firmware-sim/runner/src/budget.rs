@@ -1,0 +1,185 @@
+//! The firmware's budgets: flash and static RAM from the ELF, stack depth and instructions
+//! per tick from the firmware's report, against [`BUDGET`]; [`measure_budget`]
+//! builds, runs and measures in one call (the `firmware_budget` example prints it, and a
+//! test fails on any overrun).
+
+use crate::build::{build_firmware, BuildOptions};
+use crate::elf::{elf_sizes, ElfSizes};
+use crate::qemu::{run_firmware, RunOptions};
+use crate::report::FirmwareReport;
+use crate::{Error, TICK_HZ};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// The firmware's resource budgets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Budget {
+    /// Flash, bytes.
+    pub flash: u64,
+    /// Static RAM (`.data` + `.bss`), bytes.
+    pub static_ram: u64,
+    /// Stack depth, bytes.
+    pub stack: u64,
+    /// Instructions per tick, worst tick.
+    pub insns_per_tick: u64,
+}
+
+/// The targets: 48 KiB flash, 8 KiB static RAM, 4 KiB stack, and < 32,000 instructions per
+/// tick, so a 64 MHz Cortex-M4 at 100 Hz (640,000 cycles a tick) stays over 95 % idle.
+/// Instructions are a lower bound on cycles (loads, FP division and flash wait states cost
+/// more than one cycle each).
+pub const BUDGET: Budget = Budget {
+    flash: 48 * 1024,
+    static_ram: 8 * 1024,
+    stack: 4 * 1024,
+    insns_per_tick: 64_000_000 / TICK_HZ as u64 / 20,
+};
+
+/// Measured figures against [`BUDGET`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct BudgetReport {
+    /// The ELF that was measured.
+    pub elf: PathBuf,
+    /// Its section sizes.
+    pub sizes: ElfSizes,
+    /// Stack high-water mark over the run, bytes.
+    pub stack_used: u64,
+    /// Instructions of the worst tick: update, mapping, encoding and the UART write.
+    pub insns_per_tick_max: u64,
+    /// Mean instructions per tick, same scope.
+    pub insns_per_tick_mean: u64,
+    /// Worst tick without the UART write (update, mapping, encoding only).
+    pub compute_insns_per_tick_max: u64,
+    /// Instructions one SysTick count stood for in calibration (40 expected: 1 ns per
+    /// instruction under `-icount shift=0`, 25 MHz SysTick).
+    pub insns_per_count: f64,
+    /// Ticks run.
+    pub ticks: u64,
+}
+
+impl BudgetReport {
+    /// Builds the report from a run's sizes and semihosting figures.
+    pub fn from_run(elf: &Path, sizes: ElfSizes, report: &FirmwareReport) -> Result<Self, Error> {
+        let counts = report.get("calib_counts")?;
+        if counts == 0 {
+            return Err(Error::Report("calibration measured 0 counts".into()));
+        }
+        Ok(BudgetReport {
+            elf: elf.to_path_buf(),
+            sizes,
+            stack_used: report.get("stack_used_bytes")?,
+            insns_per_tick_max: report.get("tick_total_insns_max")?,
+            insns_per_tick_mean: report.get("tick_total_insns_mean")?,
+            compute_insns_per_tick_max: report.get("tick_compute_insns_max")?,
+            insns_per_count: report.get("calib_insns")? as f64 / counts as f64,
+            ticks: report.get("ticks")?,
+        })
+    }
+
+    /// One line per budget that is exceeded (empty when all hold).
+    pub fn violations(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        let mut check = |what: &str, used: u64, limit: u64| {
+            if used > limit {
+                v.push(format!("{what}: {used} > {limit}"));
+            }
+        };
+        check("flash bytes", self.sizes.flash(), BUDGET.flash);
+        check(
+            "static RAM bytes",
+            self.sizes.static_ram(),
+            BUDGET.static_ram,
+        );
+        check("stack bytes", self.stack_used, BUDGET.stack);
+        check(
+            "instructions per tick",
+            self.insns_per_tick_max,
+            BUDGET.insns_per_tick,
+        );
+        v
+    }
+}
+
+impl fmt::Display for BudgetReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let pct = |used: u64, limit: u64| 100.0 * used as f64 / limit as f64;
+        let s = &self.sizes;
+        writeln!(f, "firmware budget ({})", self.elf.display())?;
+        writeln!(
+            f,
+            "  flash       {:>7} B of {:>7} ({:5.1} %)  text {} + rodata {} + data image {}",
+            s.flash(),
+            BUDGET.flash,
+            pct(s.flash(), BUDGET.flash),
+            s.text,
+            s.rodata,
+            s.data
+        )?;
+        writeln!(
+            f,
+            "  static RAM  {:>7} B of {:>7} ({:5.1} %)  data {} + bss {}",
+            s.static_ram(),
+            BUDGET.static_ram,
+            pct(s.static_ram(), BUDGET.static_ram),
+            s.data,
+            s.bss
+        )?;
+        writeln!(
+            f,
+            "  stack       {:>7} B of {:>7} ({:5.1} %)  painted-stack high-water mark",
+            self.stack_used,
+            BUDGET.stack,
+            pct(self.stack_used, BUDGET.stack)
+        )?;
+        writeln!(
+            f,
+            "  per tick    {:>7} insns of {:>5} ({:5.1} %)  worst of {} ticks, mean {}; \
+             without the UART write {}",
+            self.insns_per_tick_max,
+            BUDGET.insns_per_tick,
+            pct(self.insns_per_tick_max, BUDGET.insns_per_tick),
+            self.ticks,
+            self.insns_per_tick_mean,
+            self.compute_insns_per_tick_max
+        )?;
+        let idle =
+            100.0 - 100.0 * self.insns_per_tick_max as f64 / (64_000_000.0 / f64::from(TICK_HZ));
+        let cpi_room = BUDGET.insns_per_tick as f64 / self.insns_per_tick_max.max(1) as f64;
+        writeln!(
+            f,
+            "  => a 64 MHz M4 at {TICK_HZ} Hz would idle {idle:.1} % at one cycle per \
+             instruction; cycles >= instructions, so that bounds idle from above, and the \
+             worst tick may average {cpi_room:.1} cycles per instruction before idle drops \
+             under 95 %"
+        )?;
+        write!(
+            f,
+            "  method: SysTick under qemu -icount shift=0, {:.2} instructions per count \
+             (calibrated; 40 expected), resolution 40 instructions",
+            self.insns_per_count
+        )
+    }
+}
+
+/// Builds the firmware, runs it once with the UART captured, and measures every budget.
+pub fn measure_budget(options: &BuildOptions) -> Result<BudgetReport, Error> {
+    let elf = build_firmware(options)?;
+    let out = run_firmware(&elf, &RunOptions::default())?;
+    if !out.success() {
+        return Err(Error::Report(format!(
+            "firmware exited with {:?}:\n{}{}",
+            out.exit_code, out.semihosting, out.stderr
+        )));
+    }
+    BudgetReport::from_run(&elf, elf_sizes(&elf)?, &out.report()?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn budget_per_tick_is_five_percent_of_a_64_mhz_tick() {
+        assert_eq!(BUDGET.insns_per_tick, 32_000);
+    }
+}
