@@ -52,17 +52,12 @@ fn firmware_streams_sync_writes_matching_host_core() {
     assert_clean_exit(&out);
     let report = out.report().expect("report");
     let ticks = runner::DEFAULT_TICKS;
-    assert_eq!(report.get("ticks").unwrap(), u64::from(ticks));
-    assert_eq!(report.get("frames").unwrap(), u64::from(ticks));
-    assert_eq!(report.get("uart_bytes").unwrap(), out.uart.len() as u64);
+    assert_eq!(report.ticks, ticks);
+    assert_eq!(report.frames, ticks);
+    assert_eq!(report.uart_bytes, out.uart.len() as u64);
+    assert_eq!(report.overruns, 0, "a tick overran its period");
     assert_eq!(
-        report.get("overruns").unwrap(),
-        0,
-        "a tick overran its period"
-    );
-    assert_eq!(
-        report.get("uart_tx_full_polls").unwrap(),
-        0,
+        report.uart_tx_full_polls, 0,
         "the file capture never pushes back, so the timings are deterministic"
     );
 
@@ -91,12 +86,16 @@ fn firmware_streams_sync_writes_matching_host_core() {
     }
     // What the shaper did must agree too (the figures say whether limits or step cuts ever
     // applied, which the goals alone would show only indirectly).
-    for (key, host) in [
-        ("goals_limited", expected.flags.limited),
-        ("goals_slewed", expected.flags.slewed),
-        ("goals_held", expected.flags.held),
+    for (key, firmware, host) in [
+        (
+            "goals_limited",
+            report.goals_limited,
+            expected.flags.limited,
+        ),
+        ("goals_slewed", report.goals_slewed, expected.flags.slewed),
+        ("goals_held", report.goals_held, expected.flags.held),
     ] {
-        assert_eq!(report.get(key).unwrap(), u64::from(host), "{key}");
+        assert_eq!(u64::from(firmware), u64::from(host), "{key}");
     }
     let moved: Vec<bool> = (0..support::SERVO_COUNT)
         .map(|i| expected.frames.iter().any(|f| f[i].1 != 2048))
@@ -108,23 +107,24 @@ fn firmware_streams_sync_writes_matching_host_core() {
 
     // Silence on the line: every read times out, nothing is received, nothing else changes.
     let reads = u64::from(support::sync_reads_in(ticks));
-    for (key, want) in [
-        ("sync_reads", reads),
-        ("reply_timeouts", reads),
-        ("replies_missing", reads * support::SERVO_COUNT as u64),
-        ("reads_complete", 0),
-        ("reads_pending", 0),
-        ("status_replies", 0),
-        ("rx_bytes", 0),
-        ("rx_frame_errors", 0),
-        ("startup_positions_known", 0),
+    for (key, got, want) in [
+        ("sync_reads", report.sync_reads, reads),
+        ("reply_timeouts", report.reply_timeouts, reads),
+        (
+            "replies_missing",
+            report.replies_missing,
+            reads * support::SERVO_COUNT as u64,
+        ),
+        ("reads_complete", report.reads_complete, 0),
+        ("reads_pending", u32::from(report.reads_pending), 0),
+        ("status_replies", report.status_replies, 0),
+        ("rx_bytes", report.rx_bytes, 0),
+        ("rx_frame_errors", report.rx_frame_errors, 0),
+        ("startup_positions_known", report.startup_positions_known, 0),
     ] {
-        assert_eq!(report.get(key).unwrap(), want, "{key}");
+        assert_eq!(u64::from(got), want, "{key}");
     }
-    assert_eq!(
-        report.present_positions().unwrap(),
-        vec![None; support::SERVO_COUNT]
-    );
+    assert_eq!(report.present_position_ticks, [None; support::SERVO_COUNT]);
 }
 
 #[test]
@@ -352,24 +352,20 @@ fn firmware_reads_present_positions_from_servos_on_a_pty() {
     assert_clean_exit(&out);
     let report = out.report().expect("report");
     let ticks = runner::DEFAULT_TICKS;
+    // The report's own key=value lines, less the per-tick and calibration figures.
     let figures = || {
         report
-            .values
-            .iter()
-            .filter(|(k, _)| !k.starts_with("tick_") && !k.starts_with("calib"))
-            .map(|(k, v)| format!("{k}={v}"))
+            .to_string()
+            .lines()
+            .skip(1)
+            .filter(|l| !l.starts_with("tick_") && !l.starts_with("calib"))
             .collect::<Vec<_>>()
             .join(" ")
     };
 
     // Start-up: all five answered, torque went on for all five, and the step limiter
     // started from where they stood.
-    assert_eq!(
-        report.get("startup_positions_known").unwrap(),
-        5,
-        "{}",
-        figures()
-    );
+    assert_eq!(report.startup_positions_known, 5, "{}", figures());
     assert_eq!(log.torque_on, [11, 12, 13, 14, 15]);
     assert_eq!(log.goals.len(), ticks as usize);
     let expected = support::expected_goal_ticks_from(ticks, POWER_ON.map(Ticks));
@@ -383,35 +379,35 @@ fn firmware_reads_present_positions_from_servos_on_a_pty() {
         expected.flags.slewed,
         "the start must exercise the step limit"
     );
-    assert_eq!(report.get("goals_slewed").unwrap(), 1);
+    assert!(report.goals_slewed);
 
     // The replies: parsed, matched, and (perfect servos) equal to the goals just sent. A
     // reply may miss its 20 ms on a loaded host; every servo asked is accounted for anyway.
     let reads = u64::from(support::sync_reads_in(ticks));
-    assert_eq!(report.get("sync_reads").unwrap(), reads);
+    assert_eq!(u64::from(report.sync_reads), reads);
     assert_eq!(log.reads as u64, reads, "the servos saw every Sync Read");
-    let replies = report.get("status_replies").unwrap();
-    let missing = report.get("replies_missing").unwrap();
+    let replies = u64::from(report.status_replies);
+    let missing = u64::from(report.replies_missing);
     assert_eq!(replies + missing, reads * 5, "{}", figures());
     assert!(
         replies >= reads * 5 / 2,
         "most replies in time: {}",
         figures()
     );
-    assert_eq!(report.get("tracking_error_max_ticks").unwrap(), 0);
-    assert_eq!(report.get("status_errors").unwrap(), 0);
-    assert_eq!(report.get("rx_dropped").unwrap(), 0);
+    assert_eq!(report.tracking_error_max_ticks, 0);
+    assert_eq!(report.status_errors, 0);
+    assert_eq!(report.rx_dropped, 0);
     // No check of "overruns" here: on the real-time clock a tick overruns when the host
     // pauses QEMU, which says nothing of the firmware (the emulated-time run checks it).
-    let present = report.present_positions().unwrap();
+    let present = report.present_position_ticks;
     assert!(present.iter().all(Option::is_some), "{}", figures());
     // The per-tick figures with replies to parse (not a budget: the RX interrupts land
     // wherever the host's timing puts them), for the README.
     eprintln!(
         "stand-in servos: {} tick_total_insns_max={} tick_total_insns_mean={}",
         figures(),
-        report.get("tick_total_insns_max").unwrap(),
-        report.get("tick_total_insns_mean").unwrap()
+        report.tick_total_insns_max,
+        report.tick_total_insns_mean
     );
 }
 
@@ -444,7 +440,7 @@ fn firmware_drives_the_virtual_servos() {
     assert_clean_exit(&out);
     let report = out.report().expect("report");
     let ticks = runner::DEFAULT_TICKS;
-    assert_eq!(report.get("startup_positions_known").unwrap(), 5);
+    assert_eq!(report.startup_positions_known, 5);
 
     let start: [Ticks; support::SERVO_COUNT] = start.try_into().expect("five servos");
     let expected = support::expected_goal_ticks_from(ticks, start);
@@ -483,12 +479,11 @@ fn firmware_drives_the_virtual_servos() {
     }
     // The servos follow: the firmware's own Sync Reads saw them track within a bound set by
     // the virtual servos' speed (the velocity limit) against the 50-tick step per frame.
-    let track = report.get("tracking_error_max_ticks").unwrap();
-    assert!(report.get("status_replies").unwrap() > 0);
+    let track = report.tracking_error_max_ticks;
+    assert!(report.status_replies > 0);
     assert!(track < 400, "tracking error {track} ticks");
     eprintln!(
         "firmware on the virtual bus: replies {} missing {} tracking_error_max_ticks {track}",
-        report.get("status_replies").unwrap(),
-        report.get("replies_missing").unwrap()
+        report.status_replies, report.replies_missing
     );
 }

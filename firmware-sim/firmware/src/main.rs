@@ -8,9 +8,11 @@
 //! and changes nothing else. Before the first tick, [`start_up`] asks the servos where they
 //! are, starts the step limiter there and switches torque on for those that answered.
 //!
-//! After [`TICKS`] ticks it reports, over semihosting, what the host's budget check reads:
-//! frames and bytes sent, instructions per tick (from SysTick under QEMU's `-icount`, see
-//! [`Calibration`]) and the stack high-water mark, then exits with `EXIT_SUCCESS`.
+//! After [`TICKS`] ticks it reports, over semihosting, what the host's tests and budget check
+//! read: frames and bytes sent, instructions per tick (from SysTick under QEMU's `-icount`,
+//! see [`Calibration`]), the stack high-water mark and the bus's counts, as one
+//! `armature_fw_report::Report` (the format the host parses it with), then exits with
+//! `EXIT_SUCCESS`.
 //!
 //! No heap, no `static mut`: the rig, its pose pool and clips are core's `static`s, the
 //! playback state a `static` built by `const fn` and handed out once. `unsafe` is denied
@@ -25,9 +27,9 @@ mod playback;
 
 use armature_core::dynamixel::{self, control_table::TORQUE_ENABLE, EncodeError};
 use armature_core::rigs::openmanipulator_x as rig;
-use armature_core::servo::Ticks;
+use armature_fw_report::Report;
 use bus::{Bus, BusStats};
-use playback::{Playback, PlaybackError, SERVO_COUNT, START_TICKS};
+use playback::{Playback, PlaybackError, START_TICKS};
 
 /// The tick rate, in hertz of emulated (or real) time.
 const TICK_HZ: u32 = 100;
@@ -273,25 +275,6 @@ fn animate(playback: &mut Playback, frame: &mut [u8; FRAME_CAPACITY]) -> Result<
     dynamixel::sync_write_goal_positions(frame, items).map_err(TickError::Encode)
 }
 
-/// The last Present Position of each servo for the report, in `rig::SERVOS` order, comma
-/// separated, `-` for a servo that never answered.
-struct PresentPositions<'a>(&'a [Option<Ticks>; SERVO_COUNT]);
-
-impl core::fmt::Display for PresentPositions<'_> {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        for (i, p) in self.0.iter().enumerate() {
-            if i > 0 {
-                f.write_str(",")?;
-            }
-            match p {
-                Some(t) => write!(f, "{t}")?,
-                None => f.write_str("-")?,
-            }
-        }
-        Ok(())
-    }
-}
-
 /// The application: set up, run [`TICKS`] ticks, report, exit.
 fn run() -> ! {
     let Some(playback) = PLAYBACK.take() else {
@@ -353,55 +336,44 @@ fn run() -> ! {
     // Whether the shaper ever clamped a goal to a limit, cut a step, or held on NaN.
     let flags = playback.flags();
     let b: BusStats = bus.stats();
-    cortex_m_semihosting::hprintln!(
-        "armature-firmware: {} ticks at {} Hz\n\
-         ticks={}\nframes={}\nuart_bytes={}\nuart_tx_full_polls={}\noverruns={}\n\
-         calib_insns={}\ncalib_counts={}\ncalib_overhead_counts={}\n\
-         tick_compute_insns_min={}\ntick_compute_insns_mean={}\ntick_compute_insns_max={}\n\
-         tick_total_insns_min={}\ntick_total_insns_mean={}\ntick_total_insns_max={}\n\
-         stack_used_bytes={}\nstack_size_bytes={}\n\
-         goals_limited={}\ngoals_slewed={}\ngoals_held={}\n\
-         sync_reads={}\nreads_complete={}\nreply_timeouts={}\nreplies_missing={}\n\
-         reads_pending={}\nstatus_replies={}\nstatus_errors={}\ntracking_error_max_ticks={}\n\
-         reply_latency_max_ticks={}\n\
-         rx_bytes={}\nrx_dropped={}\nrx_frame_errors={}\nrx_unexpected={}\n\
-         present_positions={}\nstartup_positions_known={}",
-        TICKS,
-        TICK_HZ,
-        TICKS,
-        compute.n,
-        tx.bytes,
-        tx.full_polls,
+    let report = Report {
+        tick_hz: TICK_HZ,
+        ticks: TICKS,
+        frames: compute.n,
+        uart_bytes: tx.bytes,
+        uart_tx_full_polls: tx.full_polls,
         overruns,
-        c.insns,
-        c.counts,
-        c.overhead_counts,
-        c.insns(compute.min),
-        c.insns(compute.mean()),
-        c.insns(compute.max),
-        c.insns(total.min),
-        c.insns(total.mean()),
-        c.insns(total.max),
-        stack.used,
-        stack.size,
-        u8::from(flags.limited),
-        u8::from(flags.slewed),
-        u8::from(flags.held),
-        b.sync_reads,
-        b.reads_complete,
-        b.reply_timeouts,
-        b.replies_missing,
-        u8::from(bus.read_pending()),
-        b.status_replies,
-        b.status_errors,
-        b.tracking_error_max,
-        b.reply_latency_max_ticks,
-        b.rx_bytes,
-        board::uart0_rx_dropped(),
-        b.rx_frame_errors,
-        b.rx_unexpected,
-        PresentPositions(bus.present()),
-        startup.known,
-    );
+        calib_insns: c.insns,
+        calib_counts: c.counts,
+        calib_overhead_counts: c.overhead_counts,
+        tick_compute_insns_min: c.insns(compute.min),
+        tick_compute_insns_mean: c.insns(compute.mean()),
+        tick_compute_insns_max: c.insns(compute.max),
+        tick_total_insns_min: c.insns(total.min),
+        tick_total_insns_mean: c.insns(total.mean()),
+        tick_total_insns_max: c.insns(total.max),
+        stack_used_bytes: stack.used,
+        stack_size_bytes: stack.size,
+        goals_limited: flags.limited,
+        goals_slewed: flags.slewed,
+        goals_held: flags.held,
+        sync_reads: b.sync_reads,
+        reads_complete: b.reads_complete,
+        reply_timeouts: b.reply_timeouts,
+        replies_missing: b.replies_missing,
+        reads_pending: bus.read_pending(),
+        status_replies: b.status_replies,
+        status_errors: b.status_errors,
+        tracking_error_max_ticks: b.tracking_error_max,
+        reply_latency_max_ticks: b.reply_latency_max_ticks,
+        rx_bytes: b.rx_bytes,
+        rx_dropped: board::uart0_rx_dropped(),
+        rx_frame_errors: b.rx_frame_errors,
+        rx_unexpected: b.rx_unexpected,
+        // In `rig::SERVOS` order; an array of another length than the report's fails the build.
+        present_position_ticks: bus.present().map(|p| p.map(|t| t.0)),
+        startup_positions_known: startup.known,
+    };
+    cortex_m_semihosting::hprintln!("{}", report);
     board::exit_success()
 }

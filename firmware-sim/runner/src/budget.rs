@@ -1,13 +1,13 @@
 //! The firmware's budgets: flash and static RAM from the ELF, stack depth and instructions
-//! per tick from the firmware's report, against [`BUDGET`]; [`measure_budget`]
+//! per tick from the firmware's typed [`Report`], against [`BUDGET`]; [`measure_budget`]
 //! builds, runs and measures in one call (the `firmware_budget` example prints it, and a
 //! test fails on any overrun).
 
 use crate::build::{build_firmware, BuildOptions};
 use crate::elf::{elf_sizes, ElfSizes};
 use crate::qemu::{run_firmware, RunOptions};
-use crate::report::FirmwareReport;
 use crate::{Error, TICK_HZ};
+use armature_fw_report::Report;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -58,21 +58,21 @@ pub struct BudgetReport {
 }
 
 impl BudgetReport {
-    /// Builds the report from a run's sizes and semihosting figures.
-    pub fn from_run(elf: &Path, sizes: ElfSizes, report: &FirmwareReport) -> Result<Self, Error> {
-        let counts = report.get("calib_counts")?;
+    /// Builds the report from a run's sizes and the firmware's report.
+    pub fn from_run(elf: &Path, sizes: ElfSizes, report: &Report) -> Result<Self, Error> {
+        let counts = report.calib_counts;
         if counts == 0 {
             return Err(Error::Report("calibration measured 0 counts".into()));
         }
         Ok(BudgetReport {
             elf: elf.to_path_buf(),
             sizes,
-            stack_used: report.get("stack_used_bytes")?,
-            insns_per_tick_max: report.get("tick_total_insns_max")?,
-            insns_per_tick_mean: report.get("tick_total_insns_mean")?,
-            compute_insns_per_tick_max: report.get("tick_compute_insns_max")?,
-            insns_per_count: report.get("calib_insns")? as f64 / counts as f64,
-            ticks: report.get("ticks")?,
+            stack_used: u64::from(report.stack_used_bytes),
+            insns_per_tick_max: report.tick_total_insns_max,
+            insns_per_tick_mean: report.tick_total_insns_mean,
+            compute_insns_per_tick_max: report.tick_compute_insns_max,
+            insns_per_count: f64::from(report.calib_insns) / f64::from(counts),
+            ticks: u64::from(report.ticks),
         })
     }
 

@@ -40,7 +40,8 @@ pub enum Error {
     },
     /// The ELF could not be read as a 32-bit little-endian ELF.
     Elf(String),
-    /// The firmware's semihosting report lacks a figure or is malformed.
+    /// The firmware's semihosting report is not one (a field missing, unknown or garbled,
+    /// or the run failed before it reported), or its figures cannot be used.
     Report(String),
 }
 

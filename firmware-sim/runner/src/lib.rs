@@ -11,8 +11,8 @@
 //! - [`qemu`]: [`run_firmware`] boots the ELF with instruction-counted emulated time
 //!   (`-icount shift=0`), waits for the semihosting exit (or a timeout) and returns the
 //!   semihosting output, the exit status and, with [`Serial::Capture`], every byte written
-//!   on UART0; [`RunOutput::report`] reads the firmware's closing report
-//!   ([`FirmwareReport`], in [`report`]).
+//!   on UART0; [`RunOutput::report`] reads the firmware's closing [`Report`], typed, with
+//!   the same crate (`armature-fw-report`) the firmware writes it with.
 //! - [`elf`]: [`elf_sizes`], flash and static RAM from the ELF's section headers.
 //! - [`budget`]: [`measure_budget`] and [`BudgetReport`], those sizes and the report's stack
 //!   depth and instructions per tick against [`BUDGET`].
@@ -28,15 +28,14 @@ pub mod build;
 pub mod elf;
 mod error;
 pub mod qemu;
-pub mod report;
 pub mod toolchain;
 
+pub use armature_fw_report::{ParseError, ParseErrorKind, Report, SERVO_COUNT};
 pub use budget::{measure_budget, Budget, BudgetReport, BUDGET};
 pub use build::{build_firmware, firmware_dir, firmware_elf_path, BuildOptions};
 pub use elf::{elf_sizes, ElfSizes};
 pub use error::Error;
 pub use qemu::{qemu_command, run_firmware, EmulatedClock, RunOptions, RunOutput, Serial};
-pub use report::FirmwareReport;
 pub use toolchain::{
     find_toolchain, install_hint, missing_tools, toolchain_available, MissingTool, Toolchain,
     DEBIAN_PACKAGES,
@@ -50,5 +49,5 @@ pub const FIRMWARE_BIN: &str = "armature-firmware";
 /// whole round of clip "demo" (7 s, every key pose, so every servo moves) and the first
 /// second of the next, so the budgets see every pose and the loop's wrap.
 pub const DEFAULT_TICKS: u32 = 800;
-/// The firmware's tick rate, in hertz.
+/// The firmware's tick rate, in hertz (its report's header says it too, [`Report::tick_hz`]).
 pub const TICK_HZ: u32 = 100;

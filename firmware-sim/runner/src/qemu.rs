@@ -4,9 +4,9 @@
 //! ([`EmulatedClock`]), and [`run_firmware`], which boots an ELF, waits for its semihosting
 //! exit or kills it at a timeout, and returns what it printed and sent.
 
-use crate::report::FirmwareReport;
 use crate::toolchain::find_toolchain;
 use crate::Error;
+use armature_fw_report::Report;
 use std::io::{self, Read};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
@@ -108,9 +108,11 @@ impl RunOutput {
         self.exit_code == Some(0)
     }
 
-    /// The `key=value` figures of the firmware's closing report.
-    pub fn report(&self) -> Result<FirmwareReport, Error> {
-        FirmwareReport::parse(&self.semihosting)
+    /// The firmware's closing report, read with the format the firmware writes it in. A run
+    /// that failed before it reported shows here as a header error quoting the firmware's
+    /// `armature-firmware: error: ...` line.
+    pub fn report(&self) -> Result<Report, Error> {
+        Report::parse(&self.semihosting).map_err(|e| Error::Report(e.to_string()))
     }
 }
 
@@ -241,5 +243,18 @@ mod tests {
         let a = RunOptions::attached("/dev/pts/7");
         assert_eq!(a.serial, Serial::Tty(PathBuf::from("/dev/pts/7")));
         assert_eq!(a.clock, EmulatedClock::RealTime);
+    }
+
+    #[test]
+    fn a_failed_run_is_a_report_error_quoting_the_firmware() {
+        let out = RunOutput {
+            exit_code: Some(1),
+            semihosting: "armature-firmware: error: encode: buffer too small\n".into(),
+            stderr: String::new(),
+            uart: Vec::new(),
+        };
+        let err = out.report().unwrap_err();
+        assert!(matches!(err, Error::Report(_)), "{err:?}");
+        assert!(err.to_string().contains("error: encode"), "{err}");
     }
 }
