@@ -180,7 +180,6 @@ fn main() -> anyhow::Result<()> {
         on_exit: OnExit::Hold,
         read_every: args.read_every,
         max_missed_reads: 10,
-        free_run: false,
     };
     eprintln!(
         "rate_check: streaming {} s at {} Hz to {} virtual servos on {}, then {} s of a bare \
@@ -197,6 +196,7 @@ fn main() -> anyhow::Result<()> {
         &opts,
         &present,
         &Stop::new(),
+        &armature::clock::SystemClock,
         None,
         &mut |_| Ok(()),
     );

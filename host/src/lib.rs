@@ -6,6 +6,7 @@
 
 pub mod bus;
 pub mod cli;
+pub mod clock;
 pub mod csv_log;
 pub mod inspect;
 pub mod mock_bus;

@@ -8,6 +8,7 @@
 
 use armature::bus::{BusError, SerialBus};
 use armature::cli::{self, ArgError, Cli, Command};
+use armature::clock::SystemClock;
 use armature::csv_log::CsvLog;
 use armature::inspect::{self, PoseChoice};
 use armature::rig::Rig;
@@ -233,7 +234,6 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
         on_exit: a.on_exit,
         read_every: a.read_every,
         max_missed_reads: a.max_missed_reads,
-        free_run: false,
     };
     let before = armed.bus.counters();
     let bar = progress::bar(frames);
@@ -243,6 +243,7 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
         &opts,
         &present,
         &stop,
+        &SystemClock,
         log.as_mut(),
         &mut |f| {
             progress::update(&bar, f);

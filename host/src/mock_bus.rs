@@ -4,10 +4,13 @@
 //! away), and a log of everything the code under test did to them, in order.
 //!
 //! Streaming and the viewer are written against the trait, so their fault handling is
-//! tested here without a pseudo-terminal or a clock, and the end-to-end tests over the
-//! virtual servos are left to check the wire.
+//! tested here without a pseudo-terminal, and the end-to-end tests over the virtual servos
+//! are left to check the wire. With a [`VirtualClock`], operations take the time the test
+//! says (a Sync Write that stalls, replies that come late), so timing rules are checked
+//! exactly and instantly.
 
 use crate::bus::BusError;
+use crate::clock::VirtualClock;
 use armature_core::dynamixel::bus::{Micros, ReadFault, Reading, ServoBus};
 use armature_core::dynamixel::control_table::{
     Address, ModelNumber, HARDWARE_ERROR_STATUS, OPERATING_MODE, PRESENT_POSITION, TORQUE_ENABLE,
@@ -15,6 +18,7 @@ use armature_core::dynamixel::control_table::{
 use armature_core::dynamixel::{ErrorField, HardwareErrorStatus, PingReply, ServoId};
 use armature_core::servo::Ticks;
 use std::path::PathBuf;
+use std::time::Duration;
 
 /// One servo in memory.
 #[derive(Clone, Debug, PartialEq)]
@@ -67,6 +71,9 @@ pub enum MockEvent {
 /// Decides, for a servo and the read's number (from 0), whether its reply fails.
 pub type ReadScript = Box<dyn FnMut(ServoId, u64) -> Option<ReadFault> + Send>;
 
+/// Decides how long something numbered `n` (a goal frame, a read; from 0) takes.
+pub type TimeScript = Box<dyn FnMut(u64) -> Duration + Send>;
+
 /// The test double.
 pub struct MockBus {
     /// The servos.
@@ -78,10 +85,16 @@ pub struct MockBus {
     /// When true, a servo with torque on stands at its goal as soon as the goal is written
     /// (an ideal servo); otherwise it stays where it is.
     pub follow: bool,
+    /// When each goal frame was written, by the virtual clock (empty without one).
+    pub goal_times: Vec<Duration>,
     reads: u64,
     goal_writes: u64,
     script: ReadScript,
-    open: Option<Vec<ServoId>>,
+    clock: Option<VirtualClock>,
+    write_time: TimeScript,
+    reply_time: TimeScript,
+    // The open read: its servos, how much longer its replies take, and its number.
+    open: Option<(Vec<ServoId>, Duration, u64)>,
 }
 
 impl std::fmt::Debug for MockBus {
@@ -101,11 +114,29 @@ impl MockBus {
             events: Vec::new(),
             gone_after_goal_writes: None,
             follow: true,
+            goal_times: Vec::new(),
             reads: 0,
             goal_writes: 0,
             script: Box::new(|_, _| None),
+            clock: None,
+            write_time: Box::new(|_| Duration::ZERO),
+            reply_time: Box::new(|_| Duration::ZERO),
             open: None,
         }
+    }
+
+    /// Operations take time on `clock`: each goal frame `write_time(frame)` (after its time
+    /// is recorded), each read's replies `reply_time(read)` to arrive in full.
+    pub fn with_clock(
+        mut self,
+        clock: VirtualClock,
+        write_time: TimeScript,
+        reply_time: TimeScript,
+    ) -> MockBus {
+        self.clock = Some(clock);
+        self.write_time = write_time;
+        self.reply_time = reply_time;
+        self
     }
 
     /// Replies to Sync Reads fail as `script` says.
@@ -205,6 +236,10 @@ impl ServoBus for MockBus {
         {
             return Err(self.gone());
         }
+        if let Some(c) = &self.clock {
+            self.goal_times.push(c.elapsed());
+            c.advance((self.write_time)(self.goal_writes));
+        }
         self.goal_writes += 1;
         let frame: Vec<(ServoId, Ticks)> = ids.iter().copied().zip(goals.iter().copied()).collect();
         let follow = self.follow;
@@ -222,7 +257,10 @@ impl ServoBus for MockBus {
 
     fn request_present(&mut self, ids: &[ServoId]) -> Result<(), BusError> {
         self.events.push(MockEvent::ReadRequested);
-        self.open = Some(ids.to_vec());
+        let n = self.reads;
+        self.reads += 1;
+        let takes = (self.reply_time)(n);
+        self.open = Some((ids.to_vec(), takes, n));
         Ok(())
     }
 
@@ -236,12 +274,22 @@ impl ServoBus for MockBus {
         Ok(())
     }
 
-    fn poll_present(&mut self, readings: &mut [Reading], _wait: Micros) -> Result<bool, BusError> {
-        let Some(ids) = self.open.take() else {
+    fn poll_present(&mut self, readings: &mut [Reading], wait: Micros) -> Result<bool, BusError> {
+        let Some((ids, takes, n)) = self.open.take() else {
             return Ok(true);
         };
-        let n = self.reads;
-        self.reads += 1;
+        let wait = Duration::from_micros(u64::from(wait.0));
+        if takes > wait {
+            // Not all in yet: the wait passes, the rest of the replies are still to come.
+            if let Some(c) = &self.clock {
+                c.advance(wait);
+            }
+            self.open = Some((ids, takes - wait, n));
+            return Ok(false);
+        }
+        if let Some(c) = &self.clock {
+            c.advance(takes);
+        }
         for (slot, id) in readings.iter_mut().zip(ids) {
             let fault = (self.script)(id, n);
             *slot = match (self.servos.iter().find(|s| s.id == id), fault) {

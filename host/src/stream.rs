@@ -17,6 +17,7 @@
 //! [`stream`] returns.
 
 use crate::bus::BusError;
+use crate::clock::Clock;
 use crate::csv_log::{CsvLog, LogError};
 use crate::rig::{Rig, MAX_CLIPS, MAX_JOINTS, MAX_KEYFRAMES, MAX_SERVOS};
 use crate::signals::{Signal, Stop};
@@ -78,9 +79,6 @@ pub struct PlayOptions {
     pub read_every: u32,
     /// Consecutive failed reads of one servo that end the stream (at least 1).
     pub max_missed_reads: u32,
-    /// Skip sleeping between frames (tests and benchmarks that want the frames, not the
-    /// timing); frames are then never late and never dropped.
-    pub free_run: bool,
 }
 
 /// Why a stream could not start or did not finish.
@@ -407,6 +405,7 @@ pub fn stream(
     opts: &PlayOptions,
     present: &[Ticks],
     stop: &Stop,
+    clock: &dyn Clock,
     log: Option<&mut CsvLog>,
     on_frame: &mut dyn FnMut(&FrameReport) -> std::io::Result<()>,
 ) -> Summary {
@@ -430,7 +429,16 @@ pub fn stream(
             reached_all: true,
         },
     };
-    let result = run_frames(bus, rig, opts, present, stop, log, on_frame, &mut summary);
+    let result = run_frames(
+        bus,
+        rig,
+        opts,
+        present,
+        (stop, clock),
+        log,
+        on_frame,
+        &mut summary,
+    );
     summary.reason = match result {
         Ok(None) => StopReason::Finished,
         Ok(Some(signal)) => StopReason::Signal(signal),
@@ -512,7 +520,7 @@ fn run_frames(
     rig: &Rig,
     opts: &PlayOptions,
     present: &[Ticks],
-    stop: &Stop,
+    (stop, clock): (&Stop, &dyn Clock),
     mut log: Option<&mut CsvLog>,
     on_frame: &mut dyn FnMut(&FrameReport) -> std::io::Result<()>,
     summary: &mut Summary,
@@ -537,7 +545,7 @@ fn run_frames(
         ids: ids.clone(),
     };
     summary.send_times_s.reserve(frames.min(1 << 20) as usize);
-    let start = Instant::now();
+    let start = clock.now();
     let mut k: u64 = 0;
     let mut stepped_to: u64 = 0;
     loop {
@@ -548,13 +556,11 @@ fn run_frames(
         stepped_to = k;
         player.step(&playback, dt)?;
         let due = deadline(start, k, rate);
-        if !opts.free_run {
-            if let Some(signal) = stop.sleep_until(due) {
-                return Ok(Some(signal));
-            }
+        if let Some(signal) = clock.sleep_until(due, stop) {
+            return Ok(Some(signal));
         }
-        let sent_at = Instant::now();
-        if !opts.free_run && sent_at.saturating_duration_since(due) > period / 2 {
+        let sent_at = clock.now();
+        if sent_at.saturating_duration_since(due) > period / 2 {
             summary.late_frames += 1;
         }
         bus.write_goals(&ids, player.goals())?;
@@ -584,11 +590,8 @@ fn run_frames(
         // one already passed (the final frame is always sent).
         let last = k + 1 >= frames;
         let mut next = k + 1;
-        if !opts.free_run && !last {
-            let behind = (Instant::now()
-                .saturating_duration_since(start)
-                .as_secs_f64()
-                * rate) as u64;
+        if !last {
+            let behind = (clock.now().saturating_duration_since(start).as_secs_f64() * rate) as u64;
             if behind > next {
                 let to = behind.min(frames - 1);
                 summary.frames_dropped += to - next;
@@ -601,11 +604,11 @@ fn run_frames(
         // a reply still coming would meet the next Sync Write.
         let mut logged_present = false;
         if read_now {
-            let wait = if last || opts.free_run {
+            let wait = if last {
                 Duration::from_millis(100)
             } else {
                 deadline(start, next, rate)
-                    .saturating_duration_since(Instant::now())
+                    .saturating_duration_since(clock.now())
                     .saturating_sub(guard)
             };
             let micros = Micros(u32::try_from(wait.as_micros()).unwrap_or(u32::MAX));

@@ -33,7 +33,6 @@ fn humanoid_streams_to_46_servos_with_wire_timing() {
         on_exit: OnExit::Release,
         read_every: 5,
         max_missed_reads: 10,
-        free_run: false,
     };
     let before = bus.counters();
     let summary = stream::stream(
@@ -42,6 +41,7 @@ fn humanoid_streams_to_46_servos_with_wire_timing() {
         &opts,
         &present,
         &Stop::new(),
+        &armature::clock::SystemClock,
         None,
         &mut |_| Ok(()),
     );

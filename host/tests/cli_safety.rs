@@ -1,0 +1,325 @@
+//! `armature play` and friends on a real arm's worst days, end to end over a pseudo-terminal
+//! against the virtual servos (issue 11): a servo resting outside its limits, the order of
+//! the first writes, a cable that garbles one reply in ten, extended position mode, the
+//! commands that must not pretend, and the signals that end a stream.
+//!
+//! The exact timing rules (every frame at its deadline, no bursts) are properties on a
+//! virtual clock in `stream_rules.rs`; here the wire and the process are real, so timing is
+//! only checked loosely, against what a loaded machine's scheduler can do on its own.
+
+use armature_core::dynamixel::control_table::{self as ct, XM430_W350};
+use armature_core::dynamixel::{Instruction, ServoId};
+use armature_core::servo::Ticks;
+use armature_sim::{parse_faults, BusConfig, VirtualBus};
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const ARM_IDS: [u8; 5] = [11, 12, 13, 14, 15];
+
+fn rig_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../rigs/openmanipulator-x.toml")
+}
+
+fn id(i: u8) -> ServoId {
+    ServoId::new(i).unwrap()
+}
+
+fn sim(faults: &str) -> VirtualBus {
+    let mut config = BusConfig::new(&ARM_IDS, &XM430_W350).unwrap().with_seed(11);
+    if !faults.is_empty() {
+        for f in parse_faults(faults).unwrap() {
+            config = config.with_fault(f);
+        }
+    }
+    VirtualBus::start(config).unwrap()
+}
+
+fn armature() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_armature"))
+}
+
+fn play(bus: &VirtualBus, extra: &[&str]) -> Output {
+    armature()
+        .arg("play")
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn torque_of(bus: &VirtualBus) -> Vec<Option<i64>> {
+    ARM_IDS
+        .iter()
+        .map(|&i| bus.read_item(id(i), ct::TORQUE_ENABLE))
+        .collect()
+}
+
+#[test]
+fn a_servo_resting_outside_its_limits_eases_in_one_step_a_frame() {
+    let bus = sim("");
+    assert!(bus.set_present_position(id(12), Ticks(300)));
+    let out = play(&bus, &["--duration", "0.6"]);
+    assert!(out.status.success(), "{}", text(&out));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(
+            "servo 12 starts outside joint2's limits (tick 300, limits 1070..3026): easing in at \
+             50 ticks per frame"
+        ),
+        "{err}"
+    );
+    let goals = bus.goal_positions(id(12));
+    assert_eq!(
+        goals.first(),
+        Some(&300),
+        "goal := present before torque on"
+    );
+    for w in goals.windows(2) {
+        assert!((w[1] - w[0]).abs() <= 50, "{} -> {}", w[0], w[1]);
+    }
+    // In at 50 a frame: tick 1070 is 770 ticks away, so it is crossed on the 16th frame.
+    let inside = goals.iter().position(|&g| g >= 1070).unwrap();
+    assert_eq!(inside, 16, "{goals:?}");
+    assert!(goals[inside..].iter().all(|&g| (1070..=3026).contains(&g)));
+}
+
+#[test]
+fn refuse_outside_limits_moves_nothing() {
+    let bus = sim("");
+    assert!(bus.set_present_position(id(12), Ticks(300)));
+    let out = play(&bus, &["--duration", "0.5", "--refuse-outside-limits"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("servo 12 starts outside joint2's limits"),
+        "{err}"
+    );
+    assert!(
+        err.contains("--refuse-outside-limits: nothing was moved"),
+        "{err}"
+    );
+    assert!(ARM_IDS
+        .iter()
+        .all(|&i| bus.goal_positions(id(i)).is_empty()));
+    assert!(torque_of(&bus).iter().all(|t| *t == Some(0)));
+}
+
+#[test]
+fn goals_equal_present_go_out_before_torque_does() {
+    let bus = sim("");
+    let out = play(&bus, &["--duration", "0.2"]);
+    assert!(out.status.success(), "{}", text(&out));
+    let log = bus.log();
+    let first_goals = log
+        .iter()
+        .position(|e| e.instruction == Instruction::SyncWrite)
+        .expect("a Sync Write");
+    let first_torque = log
+        .iter()
+        .position(|e| {
+            e.instruction == Instruction::Write
+                && e.params.get(..2) == Some(&ct::TORQUE_ENABLE.0.to_le_bytes()[..])
+        })
+        .expect("a torque write");
+    assert!(first_goals < first_torque, "{:?}", &log[..first_torque + 1]);
+    // And that first frame held every servo where it stood (the simulator's servos start at
+    // the centre).
+    for &i in &ARM_IDS {
+        assert_eq!(bus.goal_positions(id(i)).first(), Some(&2048));
+    }
+}
+
+#[test]
+fn one_garbled_reply_in_ten_neither_stalls_nor_stops_the_stream() {
+    let bus = sim("garble@*:p=0.1");
+    let out = play(
+        &bus,
+        &["--rate", "50", "--duration", "5", "--read-every", "1"],
+    );
+    assert!(out.status.success(), "{}", text(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("frames in"), "{stdout}");
+    // The summary counts the missed replies, and some were missed.
+    let missed: u64 = stdout
+        .split("reads, ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no missed-replies count in {stdout}"));
+    assert!(missed > 0, "{stdout}");
+    assert!(
+        bus.fault_events().len() > 20,
+        "{:?}",
+        bus.fault_events().len()
+    );
+    // Sync Writes as the servos heard them: no gap of more than two periods, allowing this
+    // shared machine's scheduler one stall of its own (a stall of reads would show on many).
+    let writes: Vec<Duration> = bus
+        .log()
+        .iter()
+        .filter(|e| e.instruction == Instruction::SyncWrite)
+        .map(|e| e.at)
+        .collect();
+    assert!(writes.len() >= 240, "{} Sync Writes", writes.len());
+    let long = writes
+        .windows(2)
+        .filter(|w| w[1] - w[0] > Duration::from_millis(40))
+        .count();
+    assert!(long <= 2, "{long} gaps over two periods");
+}
+
+#[test]
+fn extended_position_mode_is_refused_with_how_to_switch() {
+    let bus = sim("");
+    let mut client = dynamixel2::Bus::open(bus.path(), 1_000_000).unwrap();
+    client.write_u8(14, ct::OPERATING_MODE.0, 4).unwrap();
+    drop(client);
+    let out = play(&bus, &["--duration", "0.2"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("servo 14: operating mode is 4 (extended position)"),
+        "{err}"
+    );
+    assert!(err.contains("multi-turn goals are not supported"), "{err}");
+    assert!(err.contains("writing 3 to address 11"), "{err}");
+    assert!(bus.goal_positions(id(14)).is_empty());
+}
+
+#[test]
+fn torque_and_scan_need_a_port_and_sim_says_it_is_virtual() {
+    let out = armature()
+        .args(["torque", "off"])
+        .arg(rig_path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--port"));
+    let out = armature().args(["scan"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--port"));
+
+    let out = armature()
+        .args(["torque", "off", "--sim"])
+        .arg(rig_path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("throw-away virtual bus"), "{stdout}");
+    assert!(stdout.contains("servo 15: torque off"), "{stdout}");
+    let out = armature()
+        .args(["scan", "--sim", "--ids", "0-9"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("virtual bus, not real servos"));
+}
+
+#[test]
+fn torque_on_a_servo_that_is_gone_fails_and_says_which() {
+    let bus = sim("silent@13");
+    let out = armature()
+        .args(["torque", "off"])
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(!stdout.contains("servo 13"), "{stdout}");
+    assert!(stdout.contains("servo 12: torque off"), "{stdout}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("servo 13: no answer"));
+}
+
+/// Spawns a long `play --on-exit release` and waits until it streams.
+fn streaming(bus: &VirtualBus) -> std::process::Child {
+    let mut child = armature()
+        .arg("play")
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .args(["--duration", "30", "--on-exit", "release"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    loop {
+        let line = lines.next().expect("play ended before streaming").unwrap();
+        if line.contains("torque on") {
+            break;
+        }
+    }
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while bus.goal_positions(id(11)).len() < 5 {
+        assert!(Instant::now() < deadline, "no frames arrived");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::spawn(move || lines.for_each(drop));
+    child
+}
+
+#[test]
+fn sigterm_and_sighup_end_the_stream_with_their_own_codes_after_the_exit_policy() {
+    for (signal, code, words) in [("-TERM", 143, "terminated"), ("-HUP", 129, "hung up")] {
+        let bus = sim("");
+        let child = streaming(&bus);
+        let started = Instant::now();
+        assert!(Command::new("kill")
+            .arg(signal)
+            .arg(child.id().to_string())
+            .status()
+            .unwrap()
+            .success());
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(out.status.code(), Some(code), "{signal}: {}", text(&out));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(&format!("{words}; torque released")), "{err}");
+        assert!(torque_of(&bus).iter().all(|t| *t == Some(0)), "{signal}");
+        // Not a timing test: a sleep that ignored the signal would run for 30 s.
+        assert!(started.elapsed() < Duration::from_secs(15));
+    }
+}
+
+#[test]
+fn a_closed_output_after_torque_on_runs_the_exit_policy() {
+    let bus = sim("");
+    let mut child = armature()
+        .arg("play")
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .args(["--duration", "30", "--on-exit", "release"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // As `play ... | head -1`: the first line, then the reader goes away before the
+    // second, which comes after torque on.
+    let mut first = String::new();
+    let mut reader = BufReader::new(child.stdout.take().unwrap());
+    reader.read_line(&mut first).unwrap();
+    assert!(first.contains("playing clip"), "{first}");
+    drop(reader);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("cannot write to standard output"), "{err}");
+    assert!(err.contains("torque released"), "{err}");
+    assert!(torque_of(&bus).iter().all(|t| *t == Some(0)));
+}
