@@ -2,36 +2,97 @@
 //! library, no allocator and fixed capacities, so the same code runs on a desktop host and
 //! inside microcontroller firmware.
 //!
-//! Data flows one way: topology ([`hierarchy`]) -> poses ([`pose`], [`pool`]) -> state and
-//! kinematics ([`state`], [`kinematics`]). Each layer knows nothing of the ones after it.
-//! [`dynamixel`] speaks Protocol 2.0 to the servos and holds the X-series control table.
+//! # The map
+//! Data flows one way, and each layer knows nothing of the ones after it:
+//! - [`hierarchy`]: topology only (node names and parents, parents first);
+//! - [`pose`]: spatial poses (rotation, scale, translation, their matrix), channels,
+//!   Euler orders; [`math`]: the 4x4 matrices under them;
+//! - [`pool`]: a hierarchy's base pose and key poses (deltas from the base);
+//! - [`state`]: hierarchy states (sample, local, object, object-inverse) and the four-phase
+//!   update: interpolate, concatenate, convert, forward kinematics; [`kinematics`]: FK,
+//!   the object-space inverse and IK (local from object);
+//! - [`clip`]: keyframes, clips and the clip controller that says which key poses to
+//!   blend when; [`scene`]: the lab's three states of one pose pool;
+//! - [`servo`]: joint angle to goal ticks and back, joint limits, the goal shaper (limits,
+//!   then at most `max_step_ticks` a frame);
+//! - [`playback`]: the one pipeline from a clip to a goal frame (clip controller ->
+//!   hierarchy state -> servo angles -> shaped goals), with the safety rules inside it,
+//!   used alike by the host's `play`, its viewer and the firmware;
+//! - [`dynamixel`]: Protocol 2.0 frames, the X-series control table, and the bus trait
+//!   ([`dynamixel::bus::ServoBus`]) that streaming is written against;
+//! - [`rigs`]: the built-in rigs, generated at build time from the shipped rig files.
 //!
+//! # A rig in statics, and one goal frame
 //! ```
-//! use armature_core::hierarchy::{Hierarchy, NodeSpec};
+//! use armature_core::clip::{ClipIndex, ClipPool, ClipSpec, KeyframeIndex, KeyframePool, KeyframeSpec};
+//! use armature_core::dynamixel::{control_table::ModelNumber, ServoId};
+//! use armature_core::hierarchy::{Hierarchy, NodeIndex, NodeSpec};
+//! use armature_core::playback::{Player, RigRef};
 //! use armature_core::pool::{HierarchicalPosePool, KeyPoseEntry, PoseIndex};
 //! use armature_core::pose::{Channels, EulerOrder, SpatialPose};
-//! use armature_core::state::{HierarchyState, Interpolation};
+//! use armature_core::servo::{Direction, RotationAxis, ServoMap, ServoSpec, Ticks};
+//! use armature_core::state::InterpolationMode;
 //!
-//! // A two-joint arm: a shoulder at the origin and an elbow one unit along x.
-//! static ARM: Hierarchy<2> = match Hierarchy::from_specs(&[
-//!     NodeSpec::root("shoulder"),
-//!     NodeSpec::child("elbow", 0),
-//! ]) {
+//! // One joint turning about z, one key pose that turns it 90 degrees.
+//! static ARM: Hierarchy<1> = match Hierarchy::from_specs(&[NodeSpec::root("shoulder")]) {
 //!     Ok(h) => h,
 //!     Err(_) => panic!("bad hierarchy"),
 //! };
-//! let pool = HierarchicalPosePool::<2, 2>::from_tables(
+//! static POOL: HierarchicalPosePool<'static, 1, 2> = match HierarchicalPosePool::from_tables(
 //!     &ARM,
 //!     EulerOrder::Xyz,
-//!     &[Channels::ROTATE_Z, Channels::NONE],
-//!     &[SpatialPose::IDENTITY, SpatialPose::translation([1.0, 0.0, 0.0])],
+//!     &[Channels::ROTATE_Z],
+//!     &[SpatialPose::IDENTITY],
 //!     &[&[KeyPoseEntry { node: 0, pose: SpatialPose::rotation([0.0, 0.0, 90.0]) }]],
-//! )
-//! .unwrap();
-//! let mut state = HierarchyState::new(&ARM);
-//! state.update(&pool, Interpolation::Step(PoseIndex(1))).unwrap();
-//! let elbow = state.object_position(ARM.index_of("elbow").unwrap()).unwrap();
-//! assert!((elbow[0]).abs() < 1e-6 && (elbow[1] - 1.0).abs() < 1e-6);
+//! ) {
+//!     Ok(p) => p,
+//!     Err(_) => panic!("bad pose pool"),
+//! };
+//! // A clip: a second at rest, a second turned, looping.
+//! static KEYFRAMES: KeyframePool<2> = match KeyframePool::from_specs(&[
+//!     KeyframeSpec::new(1.0, PoseIndex(0)),
+//!     KeyframeSpec::new(1.0, PoseIndex(1)),
+//! ]) {
+//!     Ok(k) => k,
+//!     Err(_) => panic!("bad keyframes"),
+//! };
+//! static CLIPS: ClipPool<'static, 2, 1> = match ClipPool::from_specs(
+//!     &KEYFRAMES,
+//!     &[ClipSpec::new("swing", KeyframeIndex(0), KeyframeIndex(1))],
+//! ) {
+//!     Ok(c) => c,
+//!     Err(_) => panic!("bad clips"),
+//! };
+//! // Servo 1 follows the joint: tick 2048 at 0 degrees, limits of ±90 degrees.
+//! static SERVOS: ServoMap<1> = {
+//!     let id = match ServoId::new(1) {
+//!         Some(id) => id,
+//!         None => panic!("bad ID"),
+//!     };
+//!     let spec = match ServoSpec::new(
+//!         id, ModelNumber(1020), NodeIndex(0), RotationAxis::Z, Direction::Normal,
+//!         -180.0, -90.0, 90.0,
+//!     ) {
+//!         Ok(s) => s,
+//!         Err(_) => panic!("bad servo"),
+//!     };
+//!     match ServoMap::from_specs(&[spec], 1) {
+//!         Ok(m) => m,
+//!         Err(_) => panic!("bad servo map"),
+//!     }
+//! };
+//! static RIG: RigRef<'static, 1, 2, 2, 1, 1> =
+//!     RigRef { pool: &POOL, clips: &CLIPS, servos: &SERVOS, max_step_ticks: Some(50) };
+//!
+//! let mut player = Player::new(&RIG, ClipIndex(0), InterpolationMode::Lerp).unwrap();
+//! player.start(&RIG, &[Ticks(2048)]).unwrap(); // where the servo stands
+//! player.step(&RIG, 0.0).unwrap(); // the clip's first frame: at rest
+//! assert_eq!(player.goals(), &[Ticks(2048)]);
+//! // 1.5 s on, the clip is halfway back from 90 degrees: 45 degrees is tick 2560, but a
+//! // goal moves at most 50 ticks a frame.
+//! let flags = player.step(&RIG, 1.5).unwrap();
+//! assert_eq!(player.goals(), &[Ticks(2098)]);
+//! assert!(flags.slewed);
 //! ```
 #![no_std]
 #![forbid(unsafe_code)]

@@ -88,8 +88,9 @@ pub struct ServoReport {
     pub channel: String,
     /// The joint angle on that channel, in the rig's unit.
     pub angle: f64,
-    /// The goal, clamped to the joint limits.
-    pub goal_ticks: i32,
+    /// The goal, clamped to the joint limits; `null` when the angle has none (NaN or
+    /// infinite).
+    pub goal_ticks: Option<i32>,
 }
 
 /// The whole report; serialises to the `--json` object.
@@ -109,6 +110,7 @@ pub struct PoseReport {
 
 /// Why a pose could not be computed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum PoseError {
     /// The key pose does not exist.
     #[error("unknown key pose '{0}' (known: {1})")]
@@ -117,11 +119,14 @@ pub enum PoseError {
     #[error("unknown clip '{0}' (known: {1})")]
     UnknownClip(String, String),
     /// The time is not usable.
-    #[error("clip time {0} s is not a finite number of seconds")]
+    #[error("clip time {} s is out of range (give seconds within ±{})", crate::rig::number(*.0), crate::cli::MAX_TIME_S)]
     BadTime(f64),
-    /// The animation failed.
-    #[error("{0}")]
-    Animation(String),
+    /// The clip controller refused (cannot happen for a checked time).
+    #[error("clip controller")]
+    Clip(#[from] armature_core::clip::ClipError),
+    /// The hierarchy update failed (cannot happen for a loaded rig).
+    #[error("four-phase update")]
+    State(#[from] armature_core::state::StateError),
 }
 
 /// Resolves a key pose given by name or by index.
@@ -148,6 +153,26 @@ fn f64s<const K: usize>(v: [f32; K]) -> [f64; K] {
     v.map(decimal)
 }
 
+/// Every servo's angle and goal for a local-space pose (indexed by joint). A joint the pose
+/// lacks, or a non-finite angle, has no goal: `null` in the JSON, `-` in the table.
+pub fn servo_reports(rig: &Rig, local: &[SpatialPose]) -> Vec<ServoReport> {
+    let unit = rig.angle_unit;
+    rig.servos()
+        .map(|s| {
+            let angle_deg = local
+                .get(s.spec.joint().get())
+                .map_or(f32::NAN, |p| s.spec.angle_of(p));
+            ServoReport {
+                id: s.id().get(),
+                joint: s.joint_name.to_string(),
+                channel: s.spec.axis().channel_name().to_string(),
+                angle: unit.from_degrees(decimal(angle_deg)),
+                goal_ticks: s.spec.goal_ticks(angle_deg).map(|t| t.0),
+            }
+        })
+        .collect()
+}
+
 /// Runs the four-phase update for `choice` and reports it.
 pub fn compute(
     rig: &Rig,
@@ -157,22 +182,18 @@ pub fn compute(
     let how = match choice {
         PoseChoice::Key(k) => Interpolation::Step(*k),
         PoseChoice::Clip { name, time_s, mode } => {
-            if !time_s.is_finite() {
+            if !(time_s.is_finite() && time_s.abs() <= crate::cli::MAX_TIME_S) {
                 return Err(PoseError::BadTime(*time_s));
             }
             let clip = rig
                 .clip_index(name)
                 .ok_or_else(|| PoseError::UnknownClip(name.clone(), rig.clip_names().join(", ")))?;
-            let mut c = ClipController::new("pose", &rig.clips, clip)
-                .map_err(|e| PoseError::Animation(e.to_string()))?;
-            c.update(*time_s as f32)
-                .map_err(|e| PoseError::Animation(e.to_string()))?;
+            let mut c = ClipController::new("pose", &rig.clips, clip)?;
+            c.update(*time_s as f32)?;
             c.interpolation(*mode)
         }
     };
-    state
-        .update(&rig.pool, how)
-        .map_err(|e| PoseError::Animation(e.to_string()))?;
+    state.update(&rig.pool, how)?;
     let unit = rig.angle_unit;
     let angles = |v: [f32; 3]| v.map(|d| unit.from_degrees(decimal(d)));
     let trs = |p: &SpatialPose| Trs {
@@ -207,20 +228,7 @@ pub fn compute(
             }
         })
         .collect();
-    let servos = rig
-        .servos()
-        .map(|s| {
-            let local = &state.local().spatial_poses[s.spec.joint().get()];
-            let angle_deg = s.spec.angle_of(local);
-            ServoReport {
-                id: s.id().get(),
-                joint: s.joint_name.to_string(),
-                channel: s.spec.axis().channel_name().to_string(),
-                angle: unit.from_degrees(decimal(angle_deg)),
-                goal_ticks: s.spec.goal_ticks(angle_deg).map_or(0, |t| t.0),
-            }
-        })
-        .collect();
+    let servos = servo_reports(rig, state.local().spatial_poses);
     Ok((
         PoseReport {
             rig: rig.name.clone(),
@@ -287,9 +295,40 @@ pub fn table(report: &PoseReport) -> String {
             let _ = writeln!(
                 out,
                 "{:>4}  {:<16} {:<9} {:>10.3}  {:>10}",
-                s.id, s.joint, s.channel, s.angle, s.goal_ticks
+                s.id,
+                s.joint,
+                s.channel,
+                s.angle,
+                s.goal_ticks.map_or("-".to_string(), |t| t.to_string())
             );
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn a_goal_that_cannot_be_computed_is_null_not_zero() {
+        let rig = Rig::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("../rigs/openmanipulator-x.toml"),
+        )
+        .unwrap();
+        let mut local = vec![SpatialPose::IDENTITY; rig.hierarchy.count()];
+        local[1].rotation_deg[1] = f32::NAN; // joint2, servo 12's channel
+        local[2].rotation_deg[1] = f32::INFINITY; // joint3, servo 13's
+        let servos = servo_reports(&rig, &local);
+        let goals: Vec<Option<i32>> = servos.iter().map(|s| s.goal_ticks).collect();
+        assert_eq!(goals, [Some(2048), None, None, Some(2048), Some(2048)]);
+        let json = serde_json::to_value(&servos).unwrap();
+        assert!(json[1]["goal_ticks"].is_null() && json[2]["goal_ticks"].is_null());
+        // A pose that lacks a joint altogether: no goal either.
+        assert!(servo_reports(&rig, &local[..2])
+            .iter()
+            .skip(2)
+            .all(|s| s.goal_ticks.is_none()));
+    }
 }
