@@ -1,6 +1,13 @@
-//! `armature-tests` holds end-to-end tests that cross crate lines (in `tests/`); the library
-//! itself is empty. Tests that spawn the `armature` binary live in `host/tests`, where Cargo
-//! builds the binary for them; the firmware-in-QEMU tests live in `firmware-sim/tests`,
-//! next to their runner.
+//! `armature-tests` holds the fixtures that tests in several crates share, and end-to-end
+//! tests that cross crate lines (in `tests/`). The library is an independent reference for
+//! playback ([`reference`]: a rig file's numbers in plain `f64`, read with `toml` alone, not
+//! through the host or core) and the checks of received goals against it ([`compare`]). It
+//! depends on neither the host nor core, so the host's and the firmware simulator's tests
+//! can use it without a second copy of either. Tests that spawn the `armature` binary live
+//! in `host/tests`, where Cargo builds the binary for them; the firmware-in-QEMU tests live
+//! in `firmware-sim/tests`, next to their runner.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+
+pub mod compare;
+pub mod reference;
