@@ -1,7 +1,9 @@
 //! `armature play` end to end: the binary streaming to virtual servos over a pseudo-terminal.
-//! The goals the servos received are checked against goals computed here with core alone,
-//! the CSV log against them, and every fault the simulator can inject against the exit code
-//! and message the README documents.
+//! The goals the servos received are checked against goals computed here with core alone
+//! (bit for bit: the transport) and against the independent `f64` reference of
+//! `armature-tests` read from the same rig file (within a tick: the meaning), the CSV log
+//! against them, and every fault the simulator can inject against the exit code and message
+//! the README documents.
 
 use armature_core::clip::ClipIndex;
 use armature_core::dynamixel::control_table::{self as ct, XM430_W350};
@@ -11,6 +13,8 @@ use armature_core::rigs::openmanipulator_x as arm;
 use armature_core::servo::Ticks;
 use armature_core::state::InterpolationMode;
 use armature_sim::{parse_faults, BusConfig, VirtualBus};
+use armature_tests::compare;
+use armature_tests::reference::{RigModel, Sampling};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -121,6 +125,32 @@ fn play_sends_the_goals_core_computes_and_logs_them() {
     // The wave's first frames are step-limited from the rest position: the test would not
     // notice a shaper that did nothing otherwise.
     assert!(expected.windows(2).any(|w| (w[1][2] - w[0][2]).abs() == 50));
+
+    // What they mean: the reference's goals for the rig file, within a tick, and the step
+    // limit kept by what was received, from where the servos stood.
+    let model = RigModel::load(&rig_path());
+    assert_eq!(model.servo_ids(), ARM_IDS);
+    assert_eq!(
+        model.max_step_ticks,
+        Some(50),
+        "the step limit is exercised above"
+    );
+    let received = compare::by_frame(
+        &ARM_IDS
+            .iter()
+            .map(|&i| bus.goal_positions(id(i))[1..].to_vec())
+            .collect::<Vec<_>>(),
+    );
+    let start: Vec<i32> = start.iter().map(|t| t.0).collect();
+    compare::against_reference(
+        "play wave",
+        &model,
+        "wave",
+        Sampling::Lerp,
+        100.0,
+        &start,
+        &received,
+    );
 
     // The CSV log: a header, one row per frame with the same goals, present positions every
     // 10th frame.

@@ -1,7 +1,8 @@
 //! The host's streaming loop, as a library, driving all 46 servos of the shipped humanoid
 //! rig on a virtual bus with wire timing on (replies delayed by the return delay time and
 //! their bytes' time at 1 Mbps, as on a real bus): every frame is sent, the goals the servos
-//! accept equal the host's own goal computation, and the tracking error is measured.
+//! accept equal the host's own goal computation and lie within a tick of the independent
+//! reference's for the rig file, and the tracking error is measured.
 
 use armature::rig::Rig;
 use armature::signals::Stop;
@@ -11,12 +12,14 @@ use armature_core::dynamixel::control_table as ct;
 use armature_core::servo::Ticks;
 use armature_core::state::InterpolationMode;
 use armature_sim::VirtualBus;
+use armature_tests::compare;
+use armature_tests::reference::{RigModel, Sampling};
 use std::path::Path;
 
 #[test]
 fn humanoid_streams_to_46_servos_with_wire_timing() {
-    let rig =
-        Rig::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../rigs/humanoid.toml")).unwrap();
+    let rig_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../rigs/humanoid.toml");
+    let rig = Rig::load(&rig_path).unwrap();
     assert_eq!(rig.servo_map.len(), 46);
     let config = armature::virtual_bus::config_for(&rig, rig.baud).with_wire_timing(true);
     let sim = VirtualBus::start(config).unwrap();
@@ -87,4 +90,26 @@ fn humanoid_streams_to_46_servos_with_wire_timing() {
     }
     // The arms_raised keyframe moves the shoulders: somebody left the centre.
     assert!(expected.last().unwrap().iter().any(|t| *t != Ticks::CENTER));
+
+    // What they mean: the reference's goals for the rig file, within a tick, and the step
+    // limit kept by what was received, from the centre where the servos stood.
+    let model = RigModel::load(&rig_path);
+    let rig_ids: Vec<u8> = rig.servos().map(|s| s.id().get()).collect();
+    assert_eq!(model.servo_ids(), rig_ids);
+    assert_eq!(model.max_step_ticks, Some(50));
+    let received = compare::by_frame(
+        &rig.servos()
+            .map(|s| sim.goal_positions(s.id())[1..].to_vec())
+            .collect::<Vec<_>>(),
+    );
+    let start: Vec<i32> = present.iter().map(|t| t.0).collect();
+    compare::against_reference(
+        "humanoid",
+        &model,
+        &model.clips[0].name,
+        Sampling::Lerp,
+        50.0,
+        &start,
+        &received,
+    );
 }
