@@ -1,8 +1,9 @@
 //! What the firmware test rests on, checked on the host without the embedded toolchain: the
 //! firmware's playback module (`firmware/src/playback.rs`, plain core code) compiled here and
-//! run against the host-side expectation the QEMU test compares the wire with; the
-//! expectation's own properties (centre start, step limit, limits, every servo moving); and
-//! the tests' independent Sync Write decoder against core's encoder.
+//! run against the host-side expectation the QEMU test compares the wire with, and against
+//! the independent `f64` reference for the rig file; the expectation's own properties
+//! (centre start, step limit, limits, every servo moving); and the tests' independent Sync
+//! Write decoder against core's encoder.
 
 mod support;
 
@@ -39,6 +40,7 @@ fn firmware_playback_equals_the_host_expectation() {
     let ticks = runner::DEFAULT_TICKS;
     let expected = support::expected_goal_ticks(ticks);
     let mut p = playback::Playback::new();
+    let mut sent = Vec::new();
     for (tick, want) in expected.frames.iter().enumerate() {
         let goals = p.next_frame().expect("firmware playback on the host");
         let got: Vec<(u8, i32)> = rig::SERVOS
@@ -47,8 +49,14 @@ fn firmware_playback_equals_the_host_expectation() {
             .map(|(s, t)| (s.id().get(), t.0))
             .collect();
         assert_eq!(&got, want, "tick {tick}");
+        sent.push(got);
     }
     assert_eq!(p.flags(), expected.flags);
+    support::assert_near_reference(
+        "firmware playback",
+        &sent,
+        [Ticks::CENTER; support::SERVO_COUNT],
+    );
 }
 
 #[test]
@@ -62,6 +70,7 @@ fn seeded_firmware_playback_equals_the_host_expectation_from_the_same_start() {
     let mut p = playback::Playback::new();
     p.seed(start);
     assert_eq!(p.goals(), &start);
+    let mut sent = Vec::new();
     for (tick, want) in expected.frames.iter().enumerate() {
         let goals = p.next_frame().expect("firmware playback on the host");
         let got: Vec<(u8, i32)> = rig::SERVOS
@@ -70,10 +79,12 @@ fn seeded_firmware_playback_equals_the_host_expectation_from_the_same_start() {
             .map(|(s, t)| (s.id().get(), t.0))
             .collect();
         assert_eq!(&got, want, "tick {tick}");
+        sent.push(got);
         // Seeding after the first frame changes nothing.
         p.seed([Ticks(0); support::SERVO_COUNT]);
     }
     assert_eq!(p.flags(), expected.flags);
+    support::assert_near_reference("seeded firmware playback", &sent, start);
 }
 
 #[test]

@@ -10,6 +10,9 @@
 //! IEEE-754 single-precision arithmetic (no fused multiply-add, no libm transcendental on
 //! that path), which x86-64 and the Cortex-M4F's FPU compute bit for bit alike. Were that
 //! ever to change, the test says so at the first differing frame rather than hiding it.
+//! Then, since host core agreeing with itself on another CPU says nothing of what the goals
+//! mean, they are compared with the independent `f64` reference for the rig file, within a
+//! tick (`support::assert_near_reference`).
 //!
 //! Skipped (with what to install) where the toolchain or QEMU is missing, except under
 //! `CI=true`, where a missing toolchain fails the tests.
@@ -84,6 +87,12 @@ fn firmware_streams_sync_writes_matching_host_core() {
             tick as f32 * support::tick_dt_s()
         );
     }
+    let sent: Vec<Vec<(u8, i32)>> = stream.writes.iter().map(support::goals_of).collect();
+    support::assert_near_reference(
+        "firmware in QEMU",
+        &sent,
+        [Ticks::CENTER; support::SERVO_COUNT],
+    );
     // What the shaper did must agree too (the figures say whether limits or step cuts ever
     // applied, which the goals alone would show only indirectly).
     for (key, firmware, host) in [
@@ -220,6 +229,12 @@ fn firmware_uart_attaches_to_a_pty() {
     let packets = support::decode_stream(&got).expect("Sync Writes and Reads through the pty");
     let stream = support::split_stream(packets).expect("the firmware's stream");
     assert_eq!(stream.writes.len(), runner::DEFAULT_TICKS as usize);
+    let sent: Vec<Vec<(u8, i32)>> = stream.writes.iter().map(support::goals_of).collect();
+    support::assert_near_reference(
+        "firmware on a pty",
+        &sent,
+        [Ticks::CENTER; support::SERVO_COUNT],
+    );
 }
 
 /// Where the stand-in servos of [`firmware_reads_present_positions_from_servos_on_a_pty`]
@@ -380,6 +395,11 @@ fn firmware_reads_present_positions_from_servos_on_a_pty() {
         "the start must exercise the step limit"
     );
     assert!(report.goals_slewed);
+    support::assert_near_reference(
+        "firmware to stand-in servos",
+        &log.goals,
+        POWER_ON.map(Ticks),
+    );
 
     // The replies: parsed, matched, and (perfect servos) equal to the goals just sent. A
     // reply may miss its 20 ms on a loaded host; every servo asked is accounted for anyway.
@@ -477,6 +497,12 @@ fn firmware_drives_the_virtual_servos() {
             id.get()
         );
     }
+    let by_servo: Vec<Vec<i32>> = ids.iter().map(|id| bus.goal_positions(*id)).collect();
+    let sent: Vec<Vec<(u8, i32)>> = armature_tests::compare::by_frame(&by_servo)
+        .into_iter()
+        .map(|f| ids.iter().map(|id| id.get()).zip(f).collect())
+        .collect();
+    support::assert_near_reference("firmware on the virtual bus", &sent, start);
     // The servos follow: the firmware's own Sync Reads saw them track within a bound set by
     // the virtual servos' speed (the velocity limit) against the 50-tick step per frame.
     let track = report.tracking_error_max_ticks;

@@ -1,8 +1,11 @@
 //! Shared by the firmware tests: a decoder for the two instructions the firmware sends (Sync
 //! Write, Sync Read), written apart from core's codec (its own CRC loop, explicit
 //! unstuffing), so the firmware's frames are checked by something other than the code that
-//! made them; the goal ticks host-side core computes for the firmware's clip, tick by tick;
-//! and the skip-or-fail rule for the embedded toolchain.
+//! made them; the goal ticks host-side core computes for the firmware's clip, tick by tick
+//! (which the firmware must match bit for bit); the check of the firmware's goals against
+//! the independent `f64` reference of `armature-tests`, read from the rig file the host
+//! streams with (within a tick: the meaning, not the arithmetic); and the skip-or-fail rule
+//! for the embedded toolchain.
 #![allow(dead_code)] // each test file uses its own part
 
 use armature_core::playback::{Player, RigRef};
@@ -10,7 +13,9 @@ use armature_core::rigs::openmanipulator_x as rig;
 use armature_core::servo::{GoalFlags, Ticks};
 use armature_core::state::InterpolationMode;
 use armature_fw_runner as runner;
-use std::path::Path;
+use armature_tests::compare;
+use armature_tests::reference::{RigModel, Sampling};
+use std::path::{Path, PathBuf};
 
 /// One decoded Sync Write.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -249,18 +254,56 @@ pub fn tick_dt_s() -> f32 {
     (1.0 / f64::from(runner::TICK_HZ)) as f32
 }
 
-/// `[bus] max_step_ticks` of `rigs/openmanipulator-x.toml`, the rig file the host streams
-/// with; read as text so the tests need no TOML parser.
+/// `rigs/openmanipulator-x.toml`, the rig file the host streams with, which the built-in rig
+/// the firmware plays is said to equal.
+pub fn rig_file() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../rigs/openmanipulator-x.toml")
+}
+
+/// `[bus] max_step_ticks` of [`rig_file`], as the reference reads it.
 pub fn rig_file_max_step_ticks() -> u32 {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../rigs/openmanipulator-x.toml");
-    let text = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
-    text.lines()
-        .filter_map(|l| l.split('#').next())
-        .filter_map(|l| l.trim().strip_prefix("max_step_ticks"))
-        .filter_map(|rest| rest.trim().strip_prefix('='))
-        .find_map(|v| v.trim().parse().ok())
-        .unwrap_or_else(|| panic!("no max_step_ticks in {}", path.display()))
+    RigModel::load(&rig_file())
+        .max_step_ticks
+        .unwrap_or_else(|| panic!("no max_step_ticks in {}", rig_file().display()))
+}
+
+/// Checks goals the firmware computed or sent (`frames[tick]`, (ID, ticks) per servo),
+/// started from `start`, against the reference's for clip [`CLIP_NAME`] of [`rig_file`] at
+/// [`runner::TICK_HZ`] with lerp sampling: the same servos in the same order, every goal
+/// within a tick, few one tick off, and no goal more than `max_step_ticks` from the previous
+/// one sent (the first from `start`).
+pub fn assert_near_reference(
+    label: &str,
+    frames: &[Vec<(u8, i32)>],
+    start: [Ticks; SERVO_COUNT],
+) -> compare::Agreement {
+    let model = RigModel::load(&rig_file());
+    let ids = model.servo_ids();
+    for (tick, frame) in frames.iter().enumerate() {
+        let frame_ids: Vec<u8> = frame.iter().map(|&(id, _)| id).collect();
+        assert_eq!(
+            frame_ids, ids,
+            "{label}: tick {tick}: the rig file's servos"
+        );
+    }
+    let got: Vec<Vec<i32>> = frames
+        .iter()
+        .map(|f| f.iter().map(|&(_, t)| t).collect())
+        .collect();
+    let start: Vec<i32> = start.iter().map(|t| t.0).collect();
+    assert!(
+        model.max_step_ticks.is_some(),
+        "{label}: a step limit to keep"
+    );
+    compare::against_reference(
+        label,
+        &model,
+        CLIP_NAME,
+        Sampling::Lerp,
+        f64::from(runner::TICK_HZ),
+        &start,
+        &got,
+    )
 }
 
 /// Goals for the first `ticks` frames, computed by host-side core as the host streams: a
