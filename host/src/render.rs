@@ -31,6 +31,7 @@ pub const JOINT_RADIUS_PX: f64 = 6.0;
 
 /// Why a picture could not be made.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RenderError {
     /// The pose could not be computed.
     #[error(transparent)]

@@ -8,6 +8,7 @@ use std::path::Path;
 
 /// Why no bus could be had.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum OpenError {
     /// The virtual bus did not start.
     #[error("cannot start the virtual servo bus")]

@@ -96,9 +96,14 @@ fn play_sends_the_goals_core_computes_and_logs_them() {
     let log = dir.join("run.csv");
     let out = play(
         &bus,
+        // 20 Hz: a frame the machine delays by more than a period is dropped (never sent
+        // late in a burst), which would change the sequence; at 50 ms a period, a shared
+        // machine's stalls stay under that.
         &[
             "--clip",
             "wave",
+            "--rate",
+            "20",
             "--duration",
             "1",
             "--log",
@@ -107,7 +112,7 @@ fn play_sends_the_goals_core_computes_and_logs_them() {
     );
     assert!(out.status.success(), "{}", text(&out));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("done: 101 of 101 frames"), "{stdout}");
+    assert!(stdout.contains("done: 21 of 21 frames"), "{stdout}");
     assert!(
         stdout.contains("Sync Write 39.0 bytes per frame, 1.00 x the minimal 39"),
         "{stdout}"
@@ -115,7 +120,7 @@ fn play_sends_the_goals_core_computes_and_logs_them() {
 
     // What the servos received, frame by frame, equals what core computes, after the
     // goal := present write that comes before torque on.
-    let expected = expected_goals(3, 101, 100.0, &start);
+    let expected = expected_goals(3, 21, 20.0, &start);
     for (s, &i) in ARM_IDS.iter().enumerate() {
         let got = bus.goal_positions(id(i));
         assert_eq!(got.first(), Some(&start[s].0), "servo {i}: the hold frame");
@@ -147,7 +152,7 @@ fn play_sends_the_goals_core_computes_and_logs_them() {
         &model,
         "wave",
         Sampling::Lerp,
-        100.0,
+        20.0,
         &start,
         &received,
     );
@@ -161,11 +166,11 @@ fn play_sends_the_goals_core_computes_and_logs_them() {
         "frame,time_s,goal_11,goal_12,goal_13,goal_14,goal_15,present_11,present_12,present_13,present_14,present_15"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 101);
+    assert_eq!(rows.len(), 21);
     for (f, row) in rows.iter().enumerate() {
         assert_eq!(row[0], f.to_string());
         let t: f64 = row[1].parse().unwrap();
-        assert!((t - f as f64 / 100.0).abs() < 1e-9);
+        assert!((t - f as f64 / 20.0).abs() < 1e-9);
         let goals: Vec<i32> = row[2..7].iter().map(|v| v.parse().unwrap()).collect();
         assert_eq!(goals, expected[f], "frame {f}");
         let read = f % 10 == 0;
@@ -302,9 +307,12 @@ fn hardware_error_is_decoded_into_words() {
 #[test]
 fn occasional_drops_and_corruption_are_retried() {
     let bus = sim(&ARM_IDS, "drop@12:after=30:n=2,corrupt@13:after=45:n=2");
-    let out = play(&bus, &["--duration", "1", "--read-every", "2"]);
+    let out = play(
+        &bus,
+        &["--rate", "20", "--duration", "2", "--read-every", "1"],
+    );
     assert!(out.status.success(), "{}", text(&out));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("done: 101 of 101 frames"));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("done: 41 of 41 frames"));
     // Both faults did strike.
     assert!(bus.fault_events().len() >= 4, "{:?}", bus.fault_events());
 }

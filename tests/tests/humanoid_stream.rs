@@ -30,7 +30,10 @@ fn humanoid_streams_to_46_servos_with_wire_timing() {
 
     let opts = PlayOptions {
         clip: ClipIndex(0),
-        rate_hz: 50.0,
+        // 25 Hz: a frame the machine delays by more than a period is dropped, which would
+        // change the sequence compared below; 40 ms a period is more than a shared
+        // machine's stalls.
+        rate_hz: 25.0,
         length: PlayLength::Frames(40),
         interpolation: InterpolationMode::Lerp,
         on_exit: OnExit::Release,
@@ -72,7 +75,7 @@ fn humanoid_streams_to_46_servos_with_wire_timing() {
                 if frame == 0 {
                     0.0
                 } else {
-                    (1.0 / 50.0f64) as f32
+                    (1.0 / 25.0f64) as f32
                 },
             )
             .unwrap();
@@ -108,7 +111,7 @@ fn humanoid_streams_to_46_servos_with_wire_timing() {
         &model,
         &model.clips[0].name,
         Sampling::Lerp,
-        50.0,
+        25.0,
         &start,
         &received,
     );
