@@ -160,9 +160,17 @@ pub const fn baud_rate(code: u8) -> Option<u32> {
     })
 }
 
-/// The Baud Rate (8) code of a baud rate, if it has one.
-pub fn baud_code(bits_per_second: u32) -> Option<u8> {
-    (0..=7u8).find(|&c| baud_rate(c) == Some(bits_per_second))
+/// The Baud Rate (8) code of a baud rate, if it has one. `const` so that a built-in rig's
+/// rate is checked when it is compiled.
+pub const fn baud_code(bits_per_second: u32) -> Option<u8> {
+    let mut code = 0;
+    while let Some(rate) = baud_rate(code) {
+        if rate == bits_per_second {
+            return Some(code);
+        }
+        code += 1;
+    }
+    None
 }
 
 /// The values of Operating Mode (11).
