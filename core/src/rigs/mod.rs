@@ -1,11 +1,19 @@
 //! Built-in rigs as `const` data: the same tables serve the host (which also reads rig files
 //! that describe them) and firmware (which holds them in flash). Each rig module offers its
-//! node specs, channels, base pose, named key poses, and a `static` hierarchy and pose pool
-//! built from them at compile time.
+//! node specs, channels, base pose, named key poses, servo map and clips, and `static`s
+//! built from them at compile time: its hierarchy, pose pool, servo map, clip pool and the
+//! [`crate::playback::RigRef`] that playback reads.
+//!
+//! The modules are generated at build time from the crate's rig files, `rigs/*.toml`
+//! (`build.rs` reads them with the host's rig-file semantics), so a rig's numbers live in
+//! its file alone: edit the file and the built-in rig follows. The workspace's top-level
+//! `rigs/` links to the same files, which is what `armature play rigs/...` reads.
 
 pub mod humanoid;
 pub mod openmanipulator_x;
 
+use crate::dynamixel::control_table::{ModelNumber, MODELS};
+use crate::hierarchy::Name;
 use crate::pool::KeyPoseEntry;
 
 /// A named key pose of a built-in rig: the pool index is its position in the rig's list
@@ -32,10 +40,17 @@ pub const fn key_entries<const K: usize>(
     out
 }
 
-/// Shorthand for the tables: a key pose entry that rotates `node` by `deg` (x, y, z).
-pub(crate) const fn rot(node: u16, deg: [f32; 3]) -> KeyPoseEntry {
-    KeyPoseEntry {
-        node,
-        pose: crate::pose::SpatialPose::rotation(deg),
+/// The number of the servo model called `name` among [`MODELS`], spelled exactly as there:
+/// a generated rig names its model, and this keeps the numbers in the control table alone.
+pub(crate) const fn model_number(name: &str) -> Option<ModelNumber> {
+    let mut i = 0;
+    while i < MODELS.len() {
+        if let Some(n) = Name::new(MODELS[i].name) {
+            if n.eq_str(name) {
+                return Some(MODELS[i].number);
+            }
+        }
+        i += 1;
     }
+    None
 }
