@@ -1,5 +1,7 @@
 //! The built-in rigs: base-pose positions against values worked out by hand, and key poses
-//! that move exactly the joints they claim to.
+//! that move exactly the joints they claim to. The rigs are generated from `rigs/*.toml` by
+//! the build script, so these check what the files say (and that the script read it right)
+//! against geometry worked out independently of either.
 
 use armature_core::hierarchy::{Hierarchy, NodeIndex};
 use armature_core::pool::{HierarchicalPosePool, PoseIndex};

@@ -1,5 +1,11 @@
 //! Rig files: the shipped ones load to the same rigs as core's built-in ones, and every
 //! mistake a rig file can hold is an error that names the file, line and column.
+//!
+//! Core's built-in rigs are generated from these very files by its build script, so the
+//! comparison no longer guards against two copies drifting apart: it checks that two readers
+//! of one format, the build script and this loader, agree on what a file means (defaults,
+//! angle units, the f64 to f32 rounding, key pose and servo order). That is still worth
+//! having, since the firmware plays the built-in rig and the host streams the loaded one.
 
 use armature::rig::{Rig, RigError};
 use armature_core::hierarchy::Hierarchy;
@@ -15,8 +21,9 @@ fn rigs_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../rigs")
 }
 
-/// Compares a loaded rig with a built-in one: topology, channels, every pose of the pool,
-/// the servo map, and the clips' keyframes and terminus actions.
+/// Compares a loaded rig with a built-in one (generated from the same file by core's build
+/// script): topology, channels, every pose of the pool, the servo map, and the clips'
+/// keyframes and terminus actions.
 #[allow(clippy::too_many_arguments)]
 fn assert_same_rig<const N: usize, const P: usize, const K: usize, const C: usize>(
     rig: &Rig,
@@ -63,6 +70,7 @@ fn assert_same_rig<const N: usize, const P: usize, const K: usize, const C: usiz
 fn shipped_arm_matches_built_in() {
     let rig = Rig::load(&rigs_dir().join("openmanipulator-x.toml")).unwrap();
     assert_eq!(rig.baud, openmanipulator_x::BAUD_RATE);
+    assert_eq!(rig.max_step_ticks, openmanipulator_x::RIG.max_step_ticks);
     let names: Vec<&str> = openmanipulator_x::KEY_POSES
         .iter()
         .map(|k| k.name)
@@ -80,6 +88,8 @@ fn shipped_arm_matches_built_in() {
 #[test]
 fn shipped_humanoid_matches_built_in() {
     let rig = Rig::load(&rigs_dir().join("humanoid.toml")).unwrap();
+    assert_eq!(rig.baud, humanoid::BAUD_RATE);
+    assert_eq!(rig.max_step_ticks, humanoid::RIG.max_step_ticks);
     let names: Vec<&str> = humanoid::KEY_POSES.iter().map(|k| k.name).collect();
     assert_same_rig(
         &rig,
