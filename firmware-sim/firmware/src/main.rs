@@ -161,10 +161,20 @@ enum TickError {
     Encode(EncodeError),
 }
 
+/// Playback errors by variant, not through core's `Display`: that prints every field of
+/// the clip, hierarchy and servo errors inside, ~1.6 KB of formatting for a path the
+/// compile-time rig never takes.
 impl core::fmt::Display for TickError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            TickError::Playback(e) => write!(f, "{e}"),
+            TickError::Playback(e) => f.write_str(match e {
+                PlaybackError::Clip(_) => "playback: clip",
+                PlaybackError::State(_) => "playback: hierarchy update",
+                PlaybackError::Servo(_) => "playback: servo map",
+                PlaybackError::NotStarted => "playback: not started",
+                PlaybackError::StartOutsideRange { .. } => "playback: start outside position mode",
+                _ => "playback",
+            }),
             TickError::Encode(e) => write!(f, "encode: {e}"),
         }
     }
