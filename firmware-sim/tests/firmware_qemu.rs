@@ -121,6 +121,7 @@ fn firmware_streams_sync_writes_matching_host_core() {
         ("rx_bytes", report.rx_bytes, 0),
         ("rx_frame_errors", report.rx_frame_errors, 0),
         ("startup_positions_known", report.startup_positions_known, 0),
+        ("startup_torque_on", report.startup_torque_on, 0),
     ] {
         assert_eq!(u64::from(got), want, "{key}");
     }
@@ -230,6 +231,8 @@ const POWER_ON: [i32; support::SERVO_COUNT] = [1800, 2300, 1900, 2048, 2200];
 /// What the stand-in servos saw.
 #[derive(Debug, Default)]
 struct PeerLog {
+    /// Every byte the firmware sent, for [`support::split_stream`].
+    raw: Vec<u8>,
     /// IDs whose torque was switched on.
     torque_on: Vec<u8>,
     /// The goals of every Goal Position Sync Write.
@@ -238,15 +241,44 @@ struct PeerLog {
     reads: usize,
 }
 
+/// Writes `bytes` to the pty's master, waiting out a full buffer.
+#[cfg(target_os = "linux")]
+fn write_all_to(master: &mut std::fs::File, bytes: &[u8]) {
+    use std::io::{ErrorKind, Write};
+    let mut rest = bytes;
+    while !rest.is_empty() {
+        match master.write(rest) {
+            Ok(n) => rest = &rest[n..],
+            Err(e) if e.kind() == ErrorKind::WouldBlock => {
+                std::thread::sleep(Duration::from_micros(100))
+            }
+            Err(e) => panic!("writing replies: {e}"),
+        }
+    }
+}
+
+/// A status from servo `id`, by core's encoder.
+fn status_frame(id: u8, params: &[u8]) -> Vec<u8> {
+    let mut frame = [0u8; 32];
+    let n = dynamixel::encode_status(
+        &mut frame,
+        ServoId::new(id).unwrap(),
+        ErrorField::OK,
+        params,
+    )
+    .unwrap();
+    frame[..n].to_vec()
+}
+
 /// Five perfect servos on the master side of a pty: each reports `POWER_ON` until its
-/// torque is on, and from then the last goal it was sent; they answer every Sync Read at
-/// once, with core's status encoder. Stands in for the virtual servo bus until it lands.
+/// torque is on, and from then the last goal it was sent; they answer every Sync Read and
+/// Write at once, with core's status encoder.
 #[cfg(target_os = "linux")]
 fn serve_perfect_servos(
     mut master: std::fs::File,
     done: std::sync::Arc<std::sync::atomic::AtomicBool>,
 ) -> PeerLog {
-    use std::io::{ErrorKind, Read, Write};
+    use std::io::{ErrorKind, Read};
     use std::os::fd::AsRawFd;
     let ids: Vec<u8> = armature_core::rigs::openmanipulator_x::SERVOS
         .iter()
@@ -268,7 +300,10 @@ fn serve_perfect_servos(
         // SAFETY: one valid pollfd for a descriptor this thread owns, for at most 5 ms.
         unsafe { libc::poll(&mut fds, 1, 5) };
         match master.read(&mut buf) {
-            Ok(n) if n > 0 => pending.extend_from_slice(&buf[..n]),
+            Ok(n) if n > 0 => {
+                pending.extend_from_slice(&buf[..n]);
+                log.raw.extend_from_slice(&buf[..n]);
+            }
             Ok(_) => {}
             Err(e) if e.kind() == ErrorKind::WouldBlock => {}
             // EIO while no slave is open; ours stays open, so this is transient at most.
@@ -281,20 +316,20 @@ fn serve_perfect_servos(
             let (packet, _) = support::decode_packet(&pending[..len]).expect("firmware frame");
             pending.drain(..len);
             match packet {
-                support::Packet::SyncWrite(w) if w.address == 64 => {
-                    for (id, _) in &w.entries {
-                        if let Some(i) = ids.iter().position(|x| x == id) {
-                            torque[i] = true;
-                            log.torque_on.push(*id);
-                        }
+                support::Packet::Write(w) if w.address == 64 => {
+                    if let Some(i) = ids.iter().position(|x| *x == w.id) {
+                        torque[i] = w.data == [1];
+                        log.torque_on.push(w.id);
+                        write_all_to(&mut master, &status_frame(w.id, &[]));
                     }
                 }
+                support::Packet::Write(w) => panic!("a Write the firmware never sends: {w:?}"),
                 support::Packet::SyncWrite(w) => {
                     let goals = support::goals_of(&w);
-                    for (id, goal) in &goals {
+                    for (id, g) in &goals {
                         if let Some(i) = ids.iter().position(|x| x == id) {
                             if torque[i] {
-                                present[i] = *goal;
+                                present[i] = *g;
                             }
                         }
                     }
@@ -304,26 +339,9 @@ fn serve_perfect_servos(
                     let mut reply = Vec::new();
                     for id in &r.ids {
                         let i = ids.iter().position(|x| x == id).expect("a servo of ours");
-                        let mut frame = [0u8; 32];
-                        let n = dynamixel::encode_status(
-                            &mut frame,
-                            ServoId::new(*id).unwrap(),
-                            ErrorField::OK,
-                            &present[i].to_le_bytes(),
-                        )
-                        .unwrap();
-                        reply.extend_from_slice(&frame[..n]);
+                        reply.extend(status_frame(*id, &present[i].to_le_bytes()));
                     }
-                    let mut rest = &reply[..];
-                    while !rest.is_empty() {
-                        match master.write(rest) {
-                            Ok(n) => rest = &rest[n..],
-                            Err(e) if e.kind() == ErrorKind::WouldBlock => {
-                                std::thread::sleep(Duration::from_micros(100))
-                            }
-                            Err(e) => panic!("writing replies: {e}"),
-                        }
-                    }
+                    write_all_to(&mut master, &reply);
                     log.reads += 1;
                 }
             }
@@ -366,12 +384,23 @@ fn firmware_reads_present_positions_from_servos_on_a_pty() {
     // Start-up: all five answered, torque went on for all five, and the step limiter
     // started from where they stood.
     assert_eq!(report.startup_positions_known, 5, "{}", figures());
+    assert_eq!(report.startup_torque_on, 5, "{}", figures());
     assert_eq!(log.torque_on, [11, 12, 13, 14, 15]);
+    let packets = support::decode_stream(&log.raw).expect("the firmware's frames");
+    let stream = support::split_stream(packets).expect("the firmware's stream");
+    assert_eq!(stream.torque_on, [11, 12, 13, 14, 15]);
+    let read_ticks: Vec<usize> = (0..ticks as usize).step_by(10).collect();
+    assert_eq!(
+        stream.read_ticks, read_ticks,
+        "a Sync Read every tenth tick"
+    );
+    assert_eq!(stream.writes.len(), ticks as usize);
     assert_eq!(log.goals.len(), ticks as usize);
     let expected = support::expected_goal_ticks_from(ticks, POWER_ON.map(Ticks));
-    for (tick, (got, want)) in log.goals.iter().zip(&expected.frames).enumerate() {
+    let tick_goals = stream.writes.iter().map(support::goals_of);
+    for (tick, (got, want)) in tick_goals.zip(&expected.frames).enumerate() {
         assert_eq!(
-            got, want,
+            &got, want,
             "tick {tick}: firmware vs host core from {POWER_ON:?}"
         );
     }
@@ -441,6 +470,7 @@ fn firmware_drives_the_virtual_servos() {
     let report = out.report().expect("report");
     let ticks = runner::DEFAULT_TICKS;
     assert_eq!(report.startup_positions_known, 5);
+    assert_eq!(report.startup_torque_on, 5);
 
     let start: [Ticks; support::SERVO_COUNT] = start.try_into().expect("five servos");
     let expected = support::expected_goal_ticks_from(ticks, start);

@@ -3,8 +3,9 @@
 //!
 //! It holds the reset entry and exception handlers, the CMSDK APB UART0 driver (polled
 //! transmit; receive by interrupt into a lock-free ring the application drains once a tick),
-//! the SysTick tick source (through cortex-m's safe API), a take-once cell for the mutable
-//! statics, the stack high-water scan and the semihosting exit paths. Each `unsafe` block says why it is
+//! the SysTick tick source (through cortex-m's safe API) with a microsecond clock on it,
+//! [`Uart0`], the two as the bus's byte port, a take-once cell for the mutable statics, the
+//! stack high-water scan and the semihosting exit paths. Each `unsafe` block says why it is
 //! sound. Porting to a real Cortex-M4F board means replacing this module (and `memory.x`);
 //! the application in `main.rs` does not change.
 #![allow(unsafe_code)]
@@ -145,6 +146,71 @@ pub fn uart0_rx_dropped() -> u32 {
     RX_DROPPED.load(Ordering::Relaxed)
 }
 
+/// True when the receive ring holds bytes not yet taken.
+fn uart0_rx_waiting() -> bool {
+    RX_HEAD.load(Ordering::Acquire) != RX_TAIL.load(Ordering::Relaxed)
+}
+
+/// UART0 and SysTick as the bus's [`Port`](crate::bus::Port), with what went out.
+pub struct Uart0 {
+    tx_bytes: u64,
+    tx_full_polls: u32,
+    tx_counts: u32,
+}
+
+impl Uart0 {
+    /// Nothing sent yet; [`uart0_init`] must run before the first send.
+    pub const fn new() -> Uart0 {
+        Uart0 {
+            tx_bytes: 0,
+            tx_full_polls: 0,
+            tx_counts: 0,
+        }
+    }
+
+    /// Bytes written so far.
+    pub fn tx_bytes(&self) -> u64 {
+        self.tx_bytes
+    }
+
+    /// Polls that found the transmit holding register full (see [`uart0_write`]).
+    pub fn tx_full_polls(&self) -> u32 {
+        self.tx_full_polls
+    }
+
+    /// SysTick counts spent writing, wrapping: the difference of two readings is the
+    /// writing between them, so the tick loop can leave it out of its compute figure.
+    pub fn tx_counts(&self) -> u32 {
+        self.tx_counts
+    }
+}
+
+impl crate::bus::Port for Uart0 {
+    fn send(&mut self, bytes: &[u8]) {
+        let w0 = systick_now();
+        self.tx_full_polls = self.tx_full_polls.saturating_add(uart0_write(bytes));
+        self.tx_bytes += bytes.len() as u64;
+        let spent = systick_elapsed(w0, systick_now());
+        self.tx_counts = self.tx_counts.wrapping_add(spent);
+    }
+
+    fn receive(&mut self, out: &mut [u8]) -> usize {
+        uart0_read(out)
+    }
+
+    fn ticks(&mut self) -> u32 {
+        ticks()
+    }
+
+    fn micros(&mut self) -> u32 {
+        micros()
+    }
+
+    fn wait(&mut self, tick: u32) {
+        wait_for_rx_or_tick(tick);
+    }
+}
+
 /// Writes `bytes` on UART0, polling for room before each byte, and returns how many polls
 /// found the holding register still full (0 when the line never held the CPU up).
 ///
@@ -245,6 +311,38 @@ pub fn wait_for_tick(last: u32) -> u32 {
 /// The tick count so far.
 pub fn ticks() -> u32 {
     TICKS.load(Ordering::Acquire)
+}
+
+/// Sleeps until the receive ring holds a byte or the tick counter differs from `last`,
+/// masked around the check as in [`wait_for_tick`] so neither wake-up can be lost.
+pub fn wait_for_rx_or_tick(last: u32) {
+    cortex_m::interrupt::disable();
+    if !uart0_rx_waiting() && TICKS.load(Ordering::Acquire) == last {
+        cortex_m::asm::wfi();
+    }
+    // SAFETY: re-enables the interrupts this function masked; no critical section of
+    // anyone else's is open here (the firmware has no other masking). A pending interrupt
+    // runs now.
+    unsafe { cortex_m::interrupt::enable() };
+}
+
+/// Microseconds since the tick started, wrapping (after about 71 minutes): the tick count
+/// times the period plus what SysTick has counted of the current one. Only while the
+/// periodic tick runs ([`systick_start`]).
+pub fn micros() -> u32 {
+    const COUNTS_PER_US: u32 = SYSCLK_HZ / 1_000_000;
+    loop {
+        let ticks = TICKS.load(Ordering::Acquire);
+        let current = systick_now();
+        // SysTick's exception is taken as soon as the counter wraps, so an unchanged count
+        // means `current` belongs to period `ticks`.
+        if TICKS.load(Ordering::Acquire) == ticks {
+            let reload = RELOAD.load(Ordering::Relaxed);
+            let period_us = (reload + 1) / COUNTS_PER_US;
+            let into = reload.saturating_sub(current) / COUNTS_PER_US;
+            return ticks.wrapping_mul(period_us).wrapping_add(into);
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------

@@ -1,28 +1,42 @@
-//! The reading side of the servo bus, in core's terms only (no board, no `unsafe`): every
-//! [`SYNC_READ_PERIOD_TICKS`] ticks a Sync Read of Present Position for the rig's servos,
-//! and the replies, parsed from whatever bytes UART0 received by core's [`Receiver`], matched
-//! to the request and counted.
+//! The firmware's side of core's bus boundary: [`Bus`] implements
+//! [`ServoBus`](armature_core::dynamixel::bus::ServoBus) over a byte [`Port`] (UART0 and
+//! SysTick on the board, a scripted double in the host tests), in core's terms only (no
+//! board, no `unsafe`), so the host tests compile this file and drive every method.
 //!
-//! Nothing here waits. The request goes out after the tick's Sync Write; the tick loop hands
-//! over the received bytes at the start of every tick; a request still short of replies
-//! [`REPLY_TIMEOUT_TICKS`] ticks (emulated or real time) after it was sent is counted as a
-//! timeout, and the receiver is told the line went quiet so a cut-off reply cannot swallow
-//! the next one. With QEMU's `-serial file:` nobody answers: every request times out and the
-//! stream of goals is exactly what it would be without the reads. Time is SysTick's tick
-//! count, which runs on through start-up (where `main.rs` sends one read with the longer
-//! [`STARTUP_TIMEOUT_TICKS`]) into the animation loop.
+//! What streams never waits. [`ServoBus::write_goals`] encodes one Sync Write with core's
+//! codec and sends it; [`ServoBus::request_present`] sends a Sync Read of Present Position
+//! and returns; [`ServoBus::poll_present`] with [`Micros::ZERO`] parses what the port has
+//! received (core's [`Receiver`]) and returns at once, and with a longer wait polls the port
+//! no longer than told, on the port's microsecond clock. A request still short of replies
+//! [`Bus::set_reply_timeout`] ticks (SysTick periods: emulated or real time) after it went
+//! out is closed by the next poll: its missing servos read
+//! [`ReadFault::Timeout`], or [`ReadFault::Corrupt`] when a garbled frame came in their place,
+//! and the receiver is told the line went quiet so a cut-off reply cannot swallow the next
+//! one. The tick loop polls at the start of every tick, so replies are parsed as they come;
+//! with QEMU's `-serial file:` nobody answers and every request times out.
+//!
+//! Ping, read and write are acknowledged exchanges for start-up: the instruction goes out
+//! and the port is polled, sleeping between interrupts ([`Port::wait`]), until the servo's
+//! status comes or [`EXCHANGE_TIMEOUT_TICKS`] pass. One attempt each: the caller decides
+//! what a silent servo means.
 //!
 //! Replies are trusted no further than they check out: a status from an ID not asked, a
-//! second reply from one servo, a reply after its request timed out, or one whose data is not
-//! four bytes is counted as unexpected and otherwise ignored. The present positions are kept
-//! ([`Bus::present`]) with the largest |goal - present| seen, the tracking error.
+//! second reply from one servo, a reply after its request closed, one whose data is not the
+//! length asked, or an instruction (a half-duplex echo) is counted as unexpected and
+//! otherwise ignored. [`Feedback`] keeps what the readings said: each servo's last position
+//! and the largest |goal - present| against the goals of the request's tick.
 
-use armature_core::dynamixel::control_table::PRESENT_POSITION;
-use armature_core::dynamixel::{self, EncodeError, Receiver, ServoId, StatusPacket};
+use armature_core::dynamixel::bus::{
+    self as core_bus, BusErrorKind, Micros, ReadFault, Reading, ServoBus,
+};
+use armature_core::dynamixel::control_table::{Address, PRESENT_POSITION};
+use armature_core::dynamixel::{
+    self, EncodeError, ErrorField, PingReply, Receiver, ServoId, StatusPacket,
+};
 use armature_core::rigs::openmanipulator_x as rig;
 use armature_core::servo::Ticks;
 
-/// Servos read: the rig's, in `rig::SERVOS` order.
+/// Servos read: the rig's, in `rig::SERVOS` order. A request names at most this many.
 pub const SERVO_COUNT: usize = rig::SERVOS.len();
 
 /// Ticks between two Sync Reads: 10 Hz of position feedback, a tenth of the goal rate, so
@@ -42,8 +56,24 @@ pub const REPLY_TIMEOUT_TICKS: u32 = 5;
 /// (and for a peer on a pseudo-terminal to be scheduled). Start-up is outside the tick budget.
 pub const STARTUP_TIMEOUT_TICKS: u32 = 50;
 
+/// Ticks an acknowledged exchange waits for its status: as long as a Sync Read's round, for
+/// the same pseudo-terminal pace.
+pub const EXCHANGE_TIMEOUT_TICKS: u32 = REPLY_TIMEOUT_TICKS;
+
 /// Bytes the receiver holds: a whole round of replies (75 bytes) and some line noise.
 pub const RX_CAPACITY: usize = 128;
+
+/// Room for one instruction: a Sync Write of five goals is 14 + 5 x 5 = 39 bytes unstuffed;
+/// the rest is headroom for stuffing (a goal's bytes never hold FF FF FD, but the CRC could
+/// start one), so the firmware's own frames never fail to encode. A larger instruction is
+/// refused as [`Error::Unsendable`].
+pub const FRAME_CAPACITY: usize = 64;
+
+/// Received bytes taken from the port per step; one pump takes at most [`RX_STEPS`] steps,
+/// so a babbling line cannot stretch a tick without bound.
+const RX_CHUNK: usize = 32;
+/// Steps per pump: 8 x 32 bytes drain the board's whole 256-byte ring.
+const RX_STEPS: usize = 8;
 
 /// Bytes of Present Position.
 const PRESENT_POSITION_LEN: u16 = 4;
@@ -69,20 +99,84 @@ const _: () = {
     }
 };
 
+/// What carries the bytes and tells the time: UART0 and SysTick on the board.
+pub trait Port {
+    /// Writes `bytes` on the line, all of them, before returning.
+    fn send(&mut self, bytes: &[u8]);
+    /// Moves what has been received since the last call into `out`, oldest first, and
+    /// returns how many bytes; never waits.
+    fn receive(&mut self, out: &mut [u8]) -> usize;
+    /// The tick count: SysTick periods since the tick started, wrapping.
+    fn ticks(&mut self) -> u32;
+    /// A microsecond clock, wrapping.
+    fn micros(&mut self) -> u32;
+    /// Sleeps until a byte may have arrived or the tick count may differ from `tick`
+    /// (the next interrupt); may return sooner.
+    fn wait(&mut self, tick: u32);
+}
+
+/// What went wrong on the bus. `Display` says which servo and the kind in core's words, no
+/// more: every string here costs flash.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Error {
+    /// The servo did not answer in time.
+    Timeout(ServoId),
+    /// Only garbled frames, or a reply of the wrong length, came from it.
+    Corrupt(ServoId),
+    /// It answered with an error number or its alert bit set.
+    Status(ServoId, ErrorField),
+    /// The instruction cannot go out: larger than [`FRAME_CAPACITY`], more servos than a
+    /// read holds ([`SERVO_COUNT`]), or an exchange with the broadcast ID, which no one
+    /// servo answers.
+    Unsendable,
+}
+
+impl core_bus::BusError for Error {
+    fn kind(&self) -> BusErrorKind {
+        match self {
+            Error::Timeout(_) => BusErrorKind::Timeout,
+            Error::Corrupt(_) => BusErrorKind::Corrupt,
+            Error::Status(..) => BusErrorKind::Status,
+            Error::Unsendable => BusErrorKind::Other,
+        }
+    }
+
+    fn servo(&self) -> Option<ServoId> {
+        match *self {
+            Error::Timeout(id) | Error::Corrupt(id) | Error::Status(id, _) => Some(id),
+            Error::Unsendable => None,
+        }
+    }
+}
+
+impl core::fmt::Display for Error {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        use core_bus::BusError;
+        match self.servo() {
+            // The ID as a u32: its Display is linked for the report already.
+            Some(id) => write!(f, "servo {}: {}", u32::from(id.get()), self.kind().name()),
+            None => f.write_str("instruction cannot be sent"),
+        }
+    }
+}
+
+impl core::error::Error for Error {}
+
 /// What the bus saw, for the closing report.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct BusStats {
     /// Sync Reads sent.
     pub sync_reads: u32,
-    /// Sync Reads whose every servo answered in time.
+    /// Sync Reads every servo answered (a reply of any kind) before they closed.
     pub reads_complete: u32,
-    /// Sync Reads that timed out short of replies.
+    /// Sync Reads closed short of replies (by their timeout, the next request or
+    /// [`ServoBus::close_present`]).
     pub reply_timeouts: u32,
-    /// Replies missing at those timeouts, summed over servos.
+    /// Replies missing when those reads closed, summed over servos.
     pub replies_missing: u32,
-    /// Good replies: the right servo, in time, four bytes of Present Position.
+    /// Good replies to Sync Reads: the right servo, in time, four bytes of Present Position.
     pub status_replies: u32,
-    /// Replies whose error field reports an error or a hardware alert.
+    /// Sync Read replies whose error field reports an error or a hardware alert.
     pub status_errors: u32,
     /// Bytes received.
     pub rx_bytes: u32,
@@ -90,39 +184,167 @@ pub struct BusStats {
     pub rx_frame_errors: u32,
     /// Well-formed frames that answer nothing asked (see the module doc).
     pub rx_unexpected: u32,
-    /// The largest |goal - present position| over every good reply, ticks, the goal being
-    /// the one sent in the same tick as the request.
-    pub tracking_error_max: u32,
     /// The most ticks a complete read took, from the tick it was sent to the tick its last
-    /// reply was parsed (0: within the tick; replies are parsed at the start of each tick,
-    /// so 1 is the least a reply that crosses the wire can show).
+    /// reply was parsed (0: within the tick; the tick loop polls at the start of each tick,
+    /// so 1 is the least a reply that crosses the wire can show there).
     pub reply_latency_max_ticks: u32,
 }
 
-/// The Sync Read waiting for replies.
+/// A Sync Read of Present Position, from the request until a poll or close hands its
+/// readings over.
 #[derive(Clone, Copy, Debug)]
-struct PendingRead {
+struct OpenRead {
+    /// The servos asked, in order; slots past `len` hold the broadcast ID, which no reply
+    /// matches.
+    ids: [ServoId; SERVO_COUNT],
+    /// One per servo; slots past `len` are never pending.
+    readings: [Reading; SERVO_COUNT],
+    /// A frame failed its checks while this servo was the next to answer: if no good reply
+    /// comes, its answer was corrupted rather than missing.
+    garbled: [bool; SERVO_COUNT],
+    len: usize,
     sent_tick: u32,
     timeout_ticks: u32,
-    goals: Option<[Ticks; SERVO_COUNT]>,
-    answered: [bool; SERVO_COUNT],
 }
 
-/// The bus's reading state; lives in a `static` (see `main.rs`).
-pub struct Bus {
+impl OpenRead {
+    fn new(ids: &[ServoId], sent_tick: u32, timeout_ticks: u32) -> OpenRead {
+        let mut read = OpenRead {
+            ids: [ServoId::BROADCAST; SERVO_COUNT],
+            readings: [Reading::Missed(ReadFault::Timeout); SERVO_COUNT],
+            garbled: [false; SERVO_COUNT],
+            len: ids.len().min(SERVO_COUNT),
+            sent_tick,
+            timeout_ticks,
+        };
+        for ((slot, reading), &id) in read.ids.iter_mut().zip(&mut read.readings).zip(ids) {
+            *slot = id;
+            *reading = Reading::Pending;
+        }
+        read
+    }
+
+    fn complete(&self) -> bool {
+        !self.readings.contains(&Reading::Pending)
+    }
+
+    /// Copies the readings out, the `i`-th servo's into `out[i]`.
+    fn copy_to(&self, out: &mut [Reading]) {
+        for (o, r) in out.iter_mut().zip(&self.readings).take(self.len) {
+            *o = *r;
+        }
+    }
+
+    /// Ends every pending reading; returns how many there were.
+    fn miss(&mut self) -> u32 {
+        let mut missing = 0;
+        for (r, &garbled) in self.readings.iter_mut().zip(&self.garbled) {
+            if *r == Reading::Pending {
+                *r = Reading::Missed(if garbled {
+                    ReadFault::Corrupt
+                } else {
+                    ReadFault::Timeout
+                });
+                missing += 1;
+            }
+        }
+        missing
+    }
+
+    /// A frame failed its checks: it stood in for the reply of the first servo still
+    /// pending that no bad frame has stood in for yet (servos answer a Sync Read in order).
+    fn garble(&mut self) {
+        let next = self
+            .readings
+            .iter()
+            .zip(&mut self.garbled)
+            .find(|(r, g)| **r == Reading::Pending && !**g);
+        if let Some((_, g)) = next {
+            *g = true;
+        }
+    }
+
+    /// Takes `status`, parsed at tick `tick`, as a servo's reply; false when it answers
+    /// nothing this read asked.
+    fn take(&mut self, status: StatusPacket<'_>, tick: u32, stats: &mut BusStats) -> bool {
+        let Some(i) = self.ids.iter().position(|&id| id == status.id) else {
+            return false;
+        };
+        let Some(slot) = self.readings.get_mut(i) else {
+            return false;
+        };
+        if *slot != Reading::Pending {
+            return false;
+        }
+        let mut taken = true;
+        *slot = if status.error.alert() || status.error.error().is_some() {
+            stats.status_errors = stats.status_errors.saturating_add(1);
+            Reading::Missed(ReadFault::Status(status.error))
+        } else if let &[a, b, c, d] = status.params {
+            stats.status_replies = stats.status_replies.saturating_add(1);
+            Reading::Position(Ticks(i32::from_le_bytes([a, b, c, d])))
+        } else {
+            // The servo answered, but not with a position: nothing else will come from it.
+            taken = false;
+            Reading::Missed(ReadFault::Corrupt)
+        };
+        if self.complete() {
+            stats.reads_complete = stats.reads_complete.saturating_add(1);
+            stats.reply_latency_max_ticks = stats
+                .reply_latency_max_ticks
+                .max(tick.wrapping_sub(self.sent_tick));
+        }
+        taken
+    }
+}
+
+/// What an acknowledged exchange waits for: one status from `id` whose data fills `data`.
+struct Awaiting<'d> {
+    id: ServoId,
+    data: &'d mut [u8],
+    outcome: Option<Result<(), Error>>,
+    garbled: bool,
+}
+
+impl Awaiting<'_> {
+    /// Takes `status` as the answer; false when it is not the one awaited.
+    fn take(&mut self, status: StatusPacket<'_>) -> bool {
+        if self.outcome.is_some() || status.id != self.id {
+            return false;
+        }
+        self.outcome = Some(if status.error.alert() || status.error.error().is_some() {
+            Err(Error::Status(self.id, status.error))
+        } else if status.params.len() != self.data.len() {
+            Err(Error::Corrupt(self.id))
+        } else {
+            for (d, b) in self.data.iter_mut().zip(status.params) {
+                *d = *b;
+            }
+            Ok(())
+        });
+        true
+    }
+}
+
+/// Core's [`ServoBus`] over a [`Port`]; lives in a `static` (see `main.rs`).
+pub struct Bus<P> {
+    port: P,
     rx: Receiver<RX_CAPACITY>,
-    pending: Option<PendingRead>,
-    present: [Option<Ticks>; SERVO_COUNT],
+    frame: [u8; FRAME_CAPACITY],
+    read: Option<OpenRead>,
+    reply_timeout_ticks: u32,
     stats: BusStats,
 }
 
-impl Bus {
-    /// Nothing sent, nothing received.
-    pub const fn new() -> Bus {
+impl<P: Port> Bus<P> {
+    /// Nothing sent, nothing received; Sync Reads wait [`REPLY_TIMEOUT_TICKS`].
+    pub const fn new(port: P) -> Bus<P> {
         Bus {
+            port,
             rx: Receiver::new(),
-            pending: None,
-            present: [None; SERVO_COUNT],
+            frame: [0; FRAME_CAPACITY],
+            read: None,
+            reply_timeout_ticks: REPLY_TIMEOUT_TICKS,
             stats: BusStats {
                 sync_reads: 0,
                 reads_complete: 0,
@@ -133,7 +355,6 @@ impl Bus {
                 rx_bytes: 0,
                 rx_frame_errors: 0,
                 rx_unexpected: 0,
-                tracking_error_max: 0,
                 reply_latency_max_ticks: 0,
             },
         }
@@ -144,57 +365,9 @@ impl Bus {
         tick % SYNC_READ_PERIOD_TICKS == 0
     }
 
-    /// Takes the bytes received since the last call, parses what replies they complete, and
-    /// times out a request whose time is up at tick `tick` (SysTick's count).
-    pub fn poll(&mut self, tick: u32, bytes: &[u8]) {
-        self.stats.rx_bytes = self
-            .stats
-            .rx_bytes
-            .saturating_add(u32::try_from(bytes.len()).unwrap_or(u32::MAX));
-        let mut rest = bytes;
-        while !rest.is_empty() {
-            let taken = self.rx.push(rest);
-            rest = rest.get(taken..).unwrap_or(&[]);
-            self.drain(tick);
-            if taken == 0 {
-                // Full and nothing to take out: cannot happen with frames that fit, but
-                // starting afresh beats spinning on it.
-                self.rx.clear();
-                self.stats.rx_frame_errors = self.stats.rx_frame_errors.saturating_add(1);
-            }
-        }
-        if let Some(p) = self.pending {
-            if tick.wrapping_sub(p.sent_tick) >= p.timeout_ticks {
-                self.time_out(tick);
-            }
-        }
-    }
-
-    /// Writes a Sync Read of Present Position into `buf` and returns its length. It is
-    /// sent at tick `tick` (SysTick's count) and waits `timeout_ticks` for replies; `goals`
-    /// are the goals last sent, which the replies are compared with (`None` before any goal
-    /// went out: at start-up there is nothing to track).
-    pub fn start_read(
-        &mut self,
-        tick: u32,
-        timeout_ticks: u32,
-        goals: Option<&[Ticks; SERVO_COUNT]>,
-        buf: &mut [u8],
-    ) -> Result<usize, EncodeError> {
-        if self.pending.is_some() {
-            // The period outlasts the timeout, so `poll` has already closed it; should the
-            // constants ever say otherwise, the old request still ends as a timeout.
-            self.time_out(tick);
-        }
-        let len = dynamixel::sync_read(buf, PRESENT_POSITION, PRESENT_POSITION_LEN, &IDS)?;
-        self.pending = Some(PendingRead {
-            sent_tick: tick,
-            timeout_ticks,
-            goals: goals.copied(),
-            answered: [false; SERVO_COUNT],
-        });
-        self.stats.sync_reads = self.stats.sync_reads.saturating_add(1);
-        Ok(len)
+    /// Sets how many ticks the Sync Reads requested from now on wait for their replies.
+    pub fn set_reply_timeout(&mut self, ticks: u32) {
+        self.reply_timeout_ticks = ticks;
     }
 
     /// The counts so far.
@@ -202,100 +375,316 @@ impl Bus {
         self.stats
     }
 
-    /// The last Present Position each servo reported (`None` before its first reply).
-    pub fn present(&self) -> &[Option<Ticks>; SERVO_COUNT] {
-        &self.present
-    }
-
     /// True while a Sync Read waits for replies.
     pub fn read_pending(&self) -> bool {
-        self.pending.is_some()
+        self.read.as_ref().is_some_and(|r| !r.complete())
     }
 
-    /// Ends the pending request short of replies.
-    fn time_out(&mut self, tick: u32) {
-        if let Some(p) = self.pending.take() {
-            let missing = p.answered.iter().filter(|&&a| !a).count();
-            self.stats.reply_timeouts = self.stats.reply_timeouts.saturating_add(1);
-            self.stats.replies_missing = self
+    /// The port, for its own counts.
+    pub fn port(&self) -> &P {
+        &self.port
+    }
+
+    /// Sends the first `len` bytes of the frame buffer (an encoder's length, so never more
+    /// than the buffer; taken with `get` all the same, sending nothing rather than
+    /// panicking).
+    fn send(&mut self, len: usize) {
+        self.port.send(self.frame.get(..len).unwrap_or(&[]));
+    }
+
+    /// Moves what the port received into the receiver and accounts for every whole frame,
+    /// at tick `tick`: as the awaited exchange's answer if there is one, else against the
+    /// open read.
+    fn pump(&mut self, tick: u32, mut awaiting: Option<&mut Awaiting<'_>>) {
+        let mut chunk = [0u8; RX_CHUNK];
+        for _ in 0..RX_STEPS {
+            let n = self.port.receive(&mut chunk);
+            let bytes = chunk.get(..n).unwrap_or(&[]);
+            self.stats.rx_bytes = self
                 .stats
-                .replies_missing
-                .saturating_add(u32::try_from(missing).unwrap_or(u32::MAX));
+                .rx_bytes
+                .saturating_add(u32::try_from(n).unwrap_or(u32::MAX));
+            let mut rest = bytes;
+            while !rest.is_empty() {
+                let taken = self.rx.push(rest);
+                rest = rest.get(taken..).unwrap_or(&[]);
+                self.drain(tick, awaiting.as_deref_mut());
+                if taken == 0 {
+                    // Full and nothing to take out: cannot happen with frames that fit, but
+                    // starting afresh beats spinning on it.
+                    self.rx.clear();
+                    self.stats.rx_frame_errors = self.stats.rx_frame_errors.saturating_add(1);
+                }
+            }
+            if n < RX_CHUNK {
+                break;
+            }
         }
-        // A reply cut off mid-frame will not be completed: report it now, not when its
-        // length field has swallowed the next reply's bytes.
-        self.rx.line_idle();
-        self.drain(tick);
     }
 
     /// Takes every whole frame (or frame error) out of the receiver, at tick `tick`.
-    fn drain(&mut self, tick: u32) {
+    fn drain(&mut self, tick: u32, mut awaiting: Option<&mut Awaiting<'_>>) {
         let Bus {
-            rx,
-            pending,
-            present,
-            stats,
+            rx, read, stats, ..
         } = self;
         while let Some(next) = rx.next_frame() {
             match next.map(|frame| frame.status()) {
-                Ok(Ok(status)) => on_status(status, tick, pending, present, stats),
+                Ok(Ok(status)) => {
+                    let taken = match awaiting.as_deref_mut() {
+                        Some(a) => a.take(status),
+                        None => read.as_mut().is_some_and(|r| r.take(status, tick, stats)),
+                    };
+                    if !taken {
+                        stats.rx_unexpected = stats.rx_unexpected.saturating_add(1);
+                    }
+                }
                 // An instruction (a half-duplex line can echo the firmware's own frames).
                 Ok(Err(_)) => stats.rx_unexpected = stats.rx_unexpected.saturating_add(1),
-                Err(_) => stats.rx_frame_errors = stats.rx_frame_errors.saturating_add(1),
+                Err(_) => {
+                    stats.rx_frame_errors = stats.rx_frame_errors.saturating_add(1);
+                    match awaiting.as_deref_mut() {
+                        Some(a) => a.garbled = true,
+                        None => {
+                            if let Some(r) = read.as_mut() {
+                                r.garble();
+                            }
+                        }
+                    }
+                }
             }
+        }
+    }
+
+    /// Ends the open read, if any, short of the replies still missing: a reply cut off
+    /// mid-frame will not be completed, so it is reported now, not when its length field
+    /// has swallowed the next reply's bytes.
+    fn finish(&mut self, tick: u32) {
+        self.rx.line_idle();
+        self.drain(tick, None);
+        if let Some(r) = self.read.as_mut() {
+            let missing = r.miss();
+            if missing > 0 {
+                self.stats.reply_timeouts = self.stats.reply_timeouts.saturating_add(1);
+                self.stats.replies_missing = self.stats.replies_missing.saturating_add(missing);
+            }
+        }
+    }
+
+    /// Closes the open read and forgets whatever is left of earlier replies, so none can be
+    /// taken for the answer to what goes out next; returns the tick.
+    fn quiet(&mut self) -> u32 {
+        let tick = self.port.ticks();
+        self.pump(tick, None);
+        self.finish(tick);
+        self.read = None;
+        self.rx.clear();
+        tick
+    }
+
+    /// Sends the `encoded` instruction to `id` and waits for its status, whose data must
+    /// fill `reply`.
+    fn exchange(
+        &mut self,
+        id: ServoId,
+        encoded: Result<usize, EncodeError>,
+        reply: &mut [u8],
+    ) -> Result<(), Error> {
+        let len = encoded.map_err(|_| Error::Unsendable)?;
+        if id.is_broadcast() {
+            return Err(Error::Unsendable);
+        }
+        let sent = self.quiet();
+        self.send(len);
+        let mut awaiting = Awaiting {
+            id,
+            data: reply,
+            outcome: None,
+            garbled: false,
+        };
+        loop {
+            let tick = self.port.ticks();
+            self.pump(tick, Some(&mut awaiting));
+            if let Some(outcome) = awaiting.outcome {
+                return outcome;
+            }
+            if tick.wrapping_sub(sent) >= EXCHANGE_TIMEOUT_TICKS {
+                self.rx.line_idle();
+                self.drain(tick, Some(&mut awaiting));
+                return awaiting.outcome.unwrap_or(Err(if awaiting.garbled {
+                    Error::Corrupt(id)
+                } else {
+                    Error::Timeout(id)
+                }));
+            }
+            self.port.wait(tick);
         }
     }
 }
 
-/// Accounts for one status packet, parsed at tick `tick`, against the pending request.
-fn on_status(
-    status: StatusPacket<'_>,
-    tick: u32,
-    pending: &mut Option<PendingRead>,
-    present: &mut [Option<Ticks>; SERVO_COUNT],
-    stats: &mut BusStats,
-) {
-    let unexpected = |stats: &mut BusStats| {
-        stats.rx_unexpected = stats.rx_unexpected.saturating_add(1);
-    };
-    let Some(i) = IDS.iter().position(|&id| id == status.id) else {
-        return unexpected(stats);
-    };
-    let Some(p) = pending.as_mut() else {
-        return unexpected(stats);
-    };
-    if p.answered.get(i).copied().unwrap_or(true) {
-        return unexpected(stats);
+impl<P: Port> ServoBus for Bus<P> {
+    type Error = Error;
+
+    fn ping(&mut self, id: ServoId) -> Result<PingReply, Error> {
+        let len = dynamixel::ping(&mut self.frame, id);
+        let mut params = [0u8; 3];
+        self.exchange(id, len, &mut params)?;
+        PingReply::from_params(&params).map_err(|_| Error::Corrupt(id))
     }
-    if let Some(answered) = p.answered.get_mut(i) {
-        *answered = true;
+
+    fn read(&mut self, id: ServoId, address: Address, data: &mut [u8]) -> Result<(), Error> {
+        let n = u16::try_from(data.len()).map_err(|_| Error::Unsendable)?;
+        let len = dynamixel::read(&mut self.frame, id, address, n);
+        self.exchange(id, len, data)
     }
-    if status.error.alert() || status.error.error().is_some() {
-        // An error status carries no position; an alert's data is valid but the servo
-        // needs attention. Counted either way; only an error keeps its position out.
-        stats.status_errors = stats.status_errors.saturating_add(1);
+
+    fn write(&mut self, id: ServoId, address: Address, data: &[u8]) -> Result<(), Error> {
+        let len = dynamixel::write(&mut self.frame, id, address, data);
+        self.exchange(id, len, &mut [])
     }
-    if status.error.error().is_none() {
-        match status.params {
-            &[a, b, c, d] => {
-                let ticks = Ticks(i32::from_le_bytes([a, b, c, d]));
-                if let Some(slot) = present.get_mut(i) {
-                    *slot = Some(ticks);
-                }
-                if let Some(goal) = p.goals.as_ref().and_then(|g| g.get(i)) {
-                    stats.tracking_error_max =
-                        stats.tracking_error_max.max(goal.0.abs_diff(ticks.0));
-                }
-                stats.status_replies = stats.status_replies.saturating_add(1);
+
+    fn write_goals(&mut self, ids: &[ServoId], goals: &[Ticks]) -> Result<(), Error> {
+        let items = ids.iter().copied().zip(goals.iter().copied());
+        let len = dynamixel::sync_write_goal_positions(&mut self.frame, items)
+            .map_err(|_| Error::Unsendable)?;
+        self.send(len);
+        Ok(())
+    }
+
+    fn request_present(&mut self, ids: &[ServoId]) -> Result<(), Error> {
+        if ids.len() > SERVO_COUNT {
+            return Err(Error::Unsendable);
+        }
+        let tick = self.quiet();
+        let len =
+            dynamixel::sync_read(&mut self.frame, PRESENT_POSITION, PRESENT_POSITION_LEN, ids)
+                .map_err(|_| Error::Unsendable)?;
+        self.send(len);
+        self.read = Some(OpenRead::new(ids, tick, self.reply_timeout_ticks));
+        self.stats.sync_reads = self.stats.sync_reads.saturating_add(1);
+        Ok(())
+    }
+
+    fn poll_present(&mut self, readings: &mut [Reading], wait: Micros) -> Result<bool, Error> {
+        // The clock is read only for a real wait: the tick loop's polls never wait.
+        let start = if wait.0 == 0 { 0 } else { self.port.micros() };
+        loop {
+            let tick = self.port.ticks();
+            self.pump(tick, None);
+            if self
+                .read
+                .as_ref()
+                .is_some_and(|r| !r.complete() && tick.wrapping_sub(r.sent_tick) >= r.timeout_ticks)
+            {
+                self.finish(tick);
             }
-            _ => unexpected(stats),
+            let Some(read) = self.read.as_ref() else {
+                // Nothing asked: nothing pending.
+                return Ok(true);
+            };
+            read.copy_to(readings);
+            if read.complete() {
+                self.read = None;
+                return Ok(true);
+            }
+            if wait.0 == 0 || self.port.micros().wrapping_sub(start) >= wait.0 {
+                return Ok(false);
+            }
         }
     }
-    if p.answered.iter().all(|&a| a) {
-        stats.reads_complete = stats.reads_complete.saturating_add(1);
-        stats.reply_latency_max_ticks = stats
-            .reply_latency_max_ticks
-            .max(tick.wrapping_sub(p.sent_tick));
-        *pending = None;
+
+    fn close_present(&mut self, readings: &mut [Reading]) -> Result<(), Error> {
+        let tick = self.port.ticks();
+        self.pump(tick, None);
+        self.finish(tick);
+        if let Some(read) = self.read.take() {
+            read.copy_to(readings);
+        }
+        Ok(())
+    }
+}
+
+/// What the application keeps of the Sync Reads of every servo ([`IDS`], in that order):
+/// the readings of the open one, each servo's last position, and the tracking error.
+#[derive(Clone, Copy, Debug)]
+pub struct Feedback {
+    readings: [Reading; SERVO_COUNT],
+    /// The goals sent in the request's tick (`None` before any goal: nothing to track).
+    goals: Option<[Ticks; SERVO_COUNT]>,
+    open: bool,
+    present: [Option<Ticks>; SERVO_COUNT],
+    tracking_error_max: u32,
+}
+
+impl Feedback {
+    /// Nothing asked, nothing known.
+    pub const fn new() -> Feedback {
+        Feedback {
+            readings: [Reading::Pending; SERVO_COUNT],
+            goals: None,
+            open: false,
+            present: [None; SERVO_COUNT],
+            tracking_error_max: 0,
+        }
+    }
+
+    /// Requests every servo's present position on `bus`; the replies are compared with
+    /// `goals`, the goals just sent.
+    pub fn request<B: ServoBus>(
+        &mut self,
+        bus: &mut B,
+        goals: Option<&[Ticks; SERVO_COUNT]>,
+    ) -> Result<(), B::Error> {
+        bus.request_present(&IDS)?;
+        self.readings = [Reading::Pending; SERVO_COUNT];
+        self.goals = goals.copied();
+        self.open = true;
+        Ok(())
+    }
+
+    /// Takes what has arrived on `bus` without waiting (and, with no read open, lets it
+    /// parse and count what the line brought); true once the read has closed.
+    pub fn poll<B: ServoBus>(&mut self, bus: &mut B) -> Result<bool, B::Error> {
+        let done = bus.poll_present(&mut self.readings, Micros::ZERO)?;
+        self.take(done);
+        Ok(done)
+    }
+
+    /// Closes the open read now (what has not come is missed).
+    pub fn close<B: ServoBus>(&mut self, bus: &mut B) -> Result<(), B::Error> {
+        bus.close_present(&mut self.readings)?;
+        self.take(true);
+        Ok(())
+    }
+
+    fn take(&mut self, done: bool) {
+        if !self.open {
+            return;
+        }
+        for (i, r) in self.readings.iter().enumerate() {
+            let Some(t) = r.position() else { continue };
+            if let Some(p) = self.present.get_mut(i) {
+                *p = Some(t);
+            }
+            if let Some(goal) = self.goals.as_ref().and_then(|g| g.get(i)) {
+                self.tracking_error_max = self.tracking_error_max.max(goal.0.abs_diff(t.0));
+            }
+        }
+        self.open = !done;
+    }
+
+    /// The open (or last) read's readings, one per servo.
+    pub fn readings(&self) -> &[Reading; SERVO_COUNT] {
+        &self.readings
+    }
+
+    /// The last Present Position each servo reported (`None` before its first).
+    pub fn present(&self) -> &[Option<Ticks>; SERVO_COUNT] {
+        &self.present
+    }
+
+    /// The largest |goal - present position| over every position read, ticks, the goal
+    /// being the one sent in the request's tick.
+    pub fn tracking_error_max(&self) -> u32 {
+        self.tracking_error_max
     }
 }

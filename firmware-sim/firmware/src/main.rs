@@ -4,8 +4,9 @@
 //! goal shaping with limits and step clamping) and writes the goals as one Dynamixel Sync
 //! Write, encoded by core's Protocol 2.0 codec, on UART0. Every tenth tick a Sync Read of
 //! Present Position follows it, and whatever UART0 receives is parsed by core's receiver
-//! at the start of each tick ([`bus`]); silence (QEMU's `-serial file:`) counts as timeouts
-//! and changes nothing else. Before the first tick, [`start_up`] asks the servos where they
+//! at the start of each tick; silence (QEMU's `-serial file:`) counts as timeouts and
+//! changes nothing else. All of it goes through core's `ServoBus` trait, which [`bus`]
+//! implements over UART0. Before the first tick, [`start_up`] asks the servos where they
 //! are, starts the step limiter there and switches torque on for those that answered.
 //!
 //! After [`TICKS`] ticks it reports, over semihosting, what the host's tests and budget check
@@ -25,10 +26,10 @@ mod board;
 mod bus;
 mod playback;
 
-use armature_core::dynamixel::{self, control_table::TORQUE_ENABLE, EncodeError};
-use armature_core::rigs::openmanipulator_x as rig;
+use armature_core::dynamixel::bus::ServoBus;
+use armature_core::dynamixel::ServoId;
 use armature_fw_report::Report;
-use bus::{Bus, BusStats};
+use bus::{Bus, BusStats, Feedback};
 use playback::{Playback, PlaybackError, START_TICKS};
 
 /// The tick rate, in hertz of emulated (or real) time.
@@ -71,19 +72,10 @@ const fn parse_u32(s: &str) -> u32 {
 /// `.data` (not the stack).
 static PLAYBACK: board::TakeOnce<Playback> = board::TakeOnce::new(Playback::new());
 
-/// The bus's reading state: the receiver, the pending Sync Read, the counts.
-static BUS: board::TakeOnce<Bus> = board::TakeOnce::new(Bus::new());
-
-/// Received bytes moved from the interrupt's ring to the bus per step; a tick takes at most
-/// [`RX_STEPS_PER_TICK`] steps, so a babbling line cannot stretch a tick without bound.
-const RX_CHUNK: usize = 32;
-/// Steps per tick: 8 x 32 bytes drain the whole 256-byte ring.
-const RX_STEPS_PER_TICK: usize = 8;
-
-/// Room for one frame: a Sync Write of five goals is 14 + 5 x 5 = 39 bytes unstuffed; the
-/// rest is headroom for stuffing (a goal's bytes never hold FF FF FD, but the CRC could start
-/// one), so encoding never fails for want of room.
-const FRAME_CAPACITY: usize = 64;
+/// The bus: UART0 behind core's `ServoBus`, with its receiver, frame buffer, open read and
+/// counts.
+static BUS: board::TakeOnce<Bus<board::Uart0>> =
+    board::TakeOnce::new(Bus::new(board::Uart0::new()));
 
 /// How many instructions one SysTick count stands for, measured rather than assumed.
 ///
@@ -158,7 +150,7 @@ impl CostStats {
 /// Why a tick failed.
 enum TickError {
     Playback(PlaybackError),
-    Encode(EncodeError),
+    Bus(bus::Error),
 }
 
 /// Playback errors by variant, not through core's `Display`: that prints every field of
@@ -175,117 +167,80 @@ impl core::fmt::Display for TickError {
                 PlaybackError::StartOutsideRange { .. } => "playback: start outside position mode",
                 _ => "playback",
             }),
-            TickError::Encode(e) => write!(f, "encode: {e}"),
+            TickError::Bus(e) => write!(f, "bus: {e}"),
         }
     }
 }
 
-/// Hands what UART0 received since the last tick to the bus, which parses replies and times
-/// out a request whose time is up (`tick`: SysTick's count).
-fn receive(bus: &mut Bus, tick: u32) {
-    let mut chunk = [0u8; RX_CHUNK];
-    for _ in 0..RX_STEPS_PER_TICK {
-        let n = board::uart0_read(&mut chunk);
-        bus.poll(tick, chunk.get(..n).unwrap_or(&[]));
-        if n < RX_CHUNK {
-            break;
-        }
-    }
-}
-
-/// UART0 traffic so far.
-#[derive(Default)]
-struct TxStats {
-    bytes: u64,
-    full_polls: u32,
-}
-
-impl TxStats {
-    /// Writes the first `len` bytes of `frame` on UART0 (an encoder's length, so never more
-    /// than the buffer; taken with `get` all the same, sending nothing rather than panicking);
-    /// returns the SysTick counts it took.
-    fn send(&mut self, frame: &[u8], len: usize) -> u32 {
-        let frame = frame.get(..len).unwrap_or(&[]);
-        let w0 = board::systick_now();
-        self.full_polls = self.full_polls.saturating_add(board::uart0_write(frame));
-        self.bytes += frame.len() as u64;
-        board::systick_elapsed(w0, board::systick_now())
+/// Ends the run on a bus error: the only ones the firmware's own frames can meet are an
+/// instruction that does not fit, which the constants rule out.
+fn on_bus<T>(r: Result<T, bus::Error>) -> T {
+    match r {
+        Ok(v) => v,
+        Err(e) => board::fail(&TickError::Bus(e)),
     }
 }
 
 /// What start-up found.
 struct StartUp {
-    /// Servos whose present position came back (and whose torque went on).
+    /// Servos whose present position came back.
     known: u32,
+    /// Of those, servos that acknowledged Torque Enable.
+    torque_on: u32,
 }
 
 /// Start-up, before the first animation tick: asks where the servos are (one Sync Read),
-/// waits for the replies or [`bus::STARTUP_TIMEOUT_TICKS`], seeds the step limiter from the
-/// positions that came back ([`START_TICKS`], the centre, for the rest) and switches torque
-/// on for the servos that answered only, so none is driven from a position the firmware does
-/// not know. With nobody on the line (QEMU's file capture) nothing answers and no torque
-/// frame goes out. Returns the SysTick count it ended on.
+/// waits for the replies or [`bus::STARTUP_TIMEOUT_TICKS`], and seeds the step limiter from
+/// the positions that came back ([`START_TICKS`], the centre, for the rest). Then Torque
+/// Enable for the servos that answered only, one acknowledged write each. A servo whose
+/// position is unknown never gets torque: its goals go out with the others', and it stays
+/// limp. With nobody on the line (QEMU's file capture) nothing answers and nothing more goes
+/// out. Returns the tick count it ended on.
 fn start_up(
-    bus: &mut Bus,
+    bus: &mut Bus<board::Uart0>,
+    feedback: &mut Feedback,
     playback: &mut Playback,
-    frame: &mut [u8; FRAME_CAPACITY],
-    tx: &mut TxStats,
-    mut seen: u32,
 ) -> (u32, StartUp) {
-    seen = board::wait_for_tick(seen);
-    let len = match bus.start_read(seen, bus::STARTUP_TIMEOUT_TICKS, None, frame) {
-        Ok(len) => len,
-        Err(e) => board::fail(&TickError::Encode(e)),
-    };
-    tx.send(&frame[..], len);
+    let mut seen = board::wait_for_tick(board::ticks());
+    bus.set_reply_timeout(bus::STARTUP_TIMEOUT_TICKS);
+    on_bus(feedback.request(bus, None));
     // The bus closes the read by its timeout, so this ends; the bound says so to the reader.
     for _ in 0..=bus::STARTUP_TIMEOUT_TICKS {
-        if !bus.read_pending() {
+        if on_bus(feedback.poll(bus)) {
             break;
         }
         seen = board::wait_for_tick(seen);
-        receive(bus, seen);
     }
-    let present = *bus.present();
+    on_bus(feedback.close(bus));
+    bus.set_reply_timeout(bus::REPLY_TIMEOUT_TICKS);
+
     let mut start = START_TICKS;
-    for (slot, p) in start.iter_mut().zip(present) {
-        if let Some(t) = p {
+    let mut ids = [ServoId::BROADCAST; bus::SERVO_COUNT];
+    let mut known = 0;
+    for ((&id, reading), slot) in bus::IDS.iter().zip(feedback.readings()).zip(&mut start) {
+        if let (Some(t), Some(i)) = (reading.position(), ids.get_mut(known)) {
             *slot = t;
+            *i = id;
+            known += 1;
         }
     }
     playback.seed(start);
-    const ON: [u8; 1] = [1];
-    let torque = bus::IDS
-        .iter()
-        .zip(present)
-        .filter(|(_, p)| p.is_some())
-        .map(|(&id, _)| (id, &ON[..]));
-    let known = present.iter().filter(|p| p.is_some()).count();
-    if known > 0 {
-        match dynamixel::sync_write(frame, TORQUE_ENABLE, 1, torque) {
-            Ok(len) => {
-                tx.send(&frame[..], len);
-            }
-            Err(e) => board::fail(&TickError::Encode(e)),
+    let mut torque_on = 0;
+    for &id in ids.get(..known).unwrap_or(&[]) {
+        // A servo that does not acknowledge stays limp: counted, and the stream goes on, as
+        // its goals are harmless to a servo without torque.
+        if bus.set_torque(id, true).is_ok() {
+            torque_on += 1;
         }
     }
+    // The exchanges may have taken ticks of their own: the first tick waits for the next.
     (
-        seen,
+        board::ticks(),
         StartUp {
             known: u32::try_from(known).unwrap_or(u32::MAX),
+            torque_on,
         },
     )
-}
-
-/// One tick's work up to the wire: the next frame's goals, encoded as one Sync Write of
-/// Goal Position. Returns the frame's length in `frame`.
-fn animate(playback: &mut Playback, frame: &mut [u8; FRAME_CAPACITY]) -> Result<usize, TickError> {
-    let goals = playback.next_frame().map_err(TickError::Playback)?;
-    let items = rig::SERVOS
-        .iter()
-        .map(|s| s.id())
-        .zip(goals.iter().copied());
-    dynamixel::sync_write_goal_positions(frame, items).map_err(TickError::Encode)
 }
 
 /// The application: set up, run [`TICKS`] ticks, report, exit.
@@ -303,9 +258,8 @@ fn run() -> ! {
     let calibration = Calibration::measure(&mut syst);
     board::systick_start(&mut syst, TICK_HZ);
 
-    let mut frame = [0u8; FRAME_CAPACITY];
-    let mut tx = TxStats::default();
-    let (mut seen, startup) = start_up(bus, playback, &mut frame, &mut tx, board::ticks());
+    let mut feedback = Feedback::new();
+    let (mut seen, startup) = start_up(bus, &mut feedback, playback);
 
     let mut compute = CostStats::default();
     let mut total = CostStats::default();
@@ -317,23 +271,21 @@ fn run() -> ! {
         seen = now;
 
         let t0 = board::systick_now();
-        receive(bus, seen);
-        let len = match animate(playback, &mut frame) {
-            Ok(len) => len,
-            Err(e) => board::fail(&e),
+        let w0 = bus.port().tx_counts();
+        // Whatever came since the last tick: replies parsed, a read past its time closed.
+        on_bus(feedback.poll(bus));
+        let goals = match playback.next_frame() {
+            Ok(goals) => goals,
+            Err(e) => board::fail(&TickError::Playback(e)),
         };
-        // The UART writes are timed apart, so the compute figure is the tick without them.
-        let mut writing = tx.send(&frame[..], len);
-        if Bus::read_due(tick) {
+        on_bus(bus.write_goals(&bus::IDS, goals));
+        if Bus::<board::Uart0>::read_due(tick) {
             // After the Sync Write, so the replies report the tick's goals being taken up.
-            let goals = Some(playback.goals());
-            let len = match bus.start_read(seen, bus::REPLY_TIMEOUT_TICKS, goals, &mut frame) {
-                Ok(len) => len,
-                Err(e) => board::fail(&TickError::Encode(e)),
-            };
-            writing += tx.send(&frame[..], len);
+            on_bus(feedback.request(bus, Some(playback.goals())));
         }
         let t1 = board::systick_now();
+        // The UART writes are timed apart, so the compute figure is the tick without them.
+        let writing = bus.port().tx_counts().wrapping_sub(w0);
         if board::ticks() != seen {
             // The work crossed into the next period: the readings wrapped more than once.
             overruns += 1;
@@ -353,8 +305,8 @@ fn run() -> ! {
         tick_hz: TICK_HZ,
         ticks: TICKS,
         frames: compute.n,
-        uart_bytes: tx.bytes,
-        uart_tx_full_polls: tx.full_polls,
+        uart_bytes: bus.port().tx_bytes(),
+        uart_tx_full_polls: bus.port().tx_full_polls(),
         overruns,
         calib_insns: c.insns,
         calib_counts: c.counts,
@@ -377,15 +329,16 @@ fn run() -> ! {
         reads_pending: bus.read_pending(),
         status_replies: b.status_replies,
         status_errors: b.status_errors,
-        tracking_error_max_ticks: b.tracking_error_max,
+        tracking_error_max_ticks: feedback.tracking_error_max(),
         reply_latency_max_ticks: b.reply_latency_max_ticks,
         rx_bytes: b.rx_bytes,
         rx_dropped: board::uart0_rx_dropped(),
         rx_frame_errors: b.rx_frame_errors,
         rx_unexpected: b.rx_unexpected,
         // In `rig::SERVOS` order; an array of another length than the report's fails the build.
-        present_position_ticks: bus.present().map(|p| p.map(|t| t.0)),
+        present_position_ticks: feedback.present().map(|p| p.map(|t| t.0)),
         startup_positions_known: startup.known,
+        startup_torque_on: startup.torque_on,
     };
     cortex_m_semihosting::hprintln!("{}", report);
     board::exit_success()

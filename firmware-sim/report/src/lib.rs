@@ -14,6 +14,7 @@
 //! ...
 //! present_position_ticks=2048,-,-,1900,2300
 //! startup_positions_known=3
+//! startup_torque_on=3
 //! ```
 //!
 //! Numbers are plain decimal, flags `0` or `1`, and a servo that never answered is `-`. No
@@ -378,8 +379,10 @@ report! {
     /// The last Present Position of each servo, Dynamixel ticks, in the rig's servo order;
     /// `None` (`-`) for a servo that never answered.
     present_position_ticks: [Option<i32>; SERVO_COUNT],
-    /// Servos whose position came back at start-up (and whose torque went on).
+    /// Servos whose position came back at start-up (torque went on for those only).
     startup_positions_known: u32,
+    /// Of those, servos that acknowledged Torque Enable.
+    startup_torque_on: u32,
 }
 
 #[cfg(test)]

@@ -46,6 +46,7 @@ fn sample() -> Report {
         rx_unexpected: 8,
         present_position_ticks: [Some(2048), None, Some(-7), Some(i32::MIN), None],
         startup_positions_known: u32::MAX,
+        startup_torque_on: 9,
     }
 }
 

@@ -1,8 +1,8 @@
-//! Shared by the firmware tests: a decoder for the two instructions the firmware sends (Sync
-//! Write, Sync Read), written apart from core's codec (its own CRC loop, explicit
-//! unstuffing), so the firmware's frames are checked by something other than the code that
-//! made them; the goal ticks host-side core computes for the firmware's clip, tick by tick;
-//! and the skip-or-fail rule for the embedded toolchain.
+//! Shared by the firmware tests: a decoder for the instructions the firmware sends (Sync
+//! Write, Sync Read, and at start-up Write), written apart from core's codec (its own CRC
+//! loop, explicit unstuffing), so the firmware's frames are checked by something other than
+//! the code that made them; the goal ticks host-side core computes for the firmware's clip,
+//! tick by tick; and the skip-or-fail rule for the embedded toolchain.
 #![allow(dead_code)] // each test file uses its own part
 
 use armature_core::playback::{Player, RigRef};
@@ -34,6 +34,17 @@ pub struct SyncRead {
     pub ids: Vec<u8>,
 }
 
+/// One decoded Write, to one servo.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Write {
+    /// The servo.
+    pub id: u8,
+    /// Control-table start address.
+    pub address: u16,
+    /// The bytes written.
+    pub data: Vec<u8>,
+}
+
 /// An instruction the firmware sends.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Packet {
@@ -41,6 +52,8 @@ pub enum Packet {
     SyncWrite(SyncWrite),
     /// Present positions asked for, every tenth tick.
     SyncRead(SyncRead),
+    /// Torque Enable, at start-up, one servo at a time.
+    Write(Write),
 }
 
 /// CRC-16 of Protocol 2.0 (poly 0x8005, init 0, MSB first), bit by bit: a different route
@@ -75,8 +88,8 @@ fn unstuff(field: &[u8]) -> Vec<u8> {
     out
 }
 
-/// Decodes the broadcast instruction at the start of `bytes` (a Sync Write or a Sync Read);
-/// returns it and its length in bytes.
+/// Decodes the instruction at the start of `bytes` (a Sync Write or a Sync Read, to the
+/// broadcast ID, or a Write to one servo); returns it and its length in bytes.
 pub fn decode_packet(bytes: &[u8]) -> Result<(Packet, usize), String> {
     if bytes.len() < 10 {
         return Err(format!("{} bytes: too short for a packet", bytes.len()));
@@ -84,8 +97,10 @@ pub fn decode_packet(bytes: &[u8]) -> Result<(Packet, usize), String> {
     if bytes[..4] != [0xFF, 0xFF, 0xFD, 0x00] {
         return Err(format!("bad header {:02X?}", &bytes[..4]));
     }
-    if bytes[4] != 0xFE {
-        return Err(format!("ID {:#04X}, not broadcast", bytes[4]));
+    let id = bytes[4];
+    let unicast = id <= 252;
+    if id != 0xFE && !unicast {
+        return Err(format!("ID {id:#04X}, neither a servo's nor broadcast"));
     }
     let length = u16::from_le_bytes([bytes[5], bytes[6]]) as usize;
     let total = 7 + length;
@@ -101,6 +116,26 @@ pub fn decode_packet(bytes: &[u8]) -> Result<(Packet, usize), String> {
         return Err(format!("CRC {crc:#06X}, computed {want:#06X}"));
     }
     let params = unstuff(&bytes[8..total - 2]);
+    if bytes[7] == 0x03 {
+        if !unicast || params.len() < 3 {
+            return Err(format!(
+                "a Write to ID {id:#04X} with {} parameter bytes",
+                params.len()
+            ));
+        }
+        let write = Write {
+            id,
+            address: u16::from_le_bytes([params[0], params[1]]),
+            data: params[2..].to_vec(),
+        };
+        return Ok((Packet::Write(write), total));
+    }
+    if unicast {
+        return Err(format!(
+            "instruction {:#04X} to servo {id}, not broadcast",
+            bytes[7]
+        ));
+    }
     if params.len() < 4 {
         return Err("no address/length parameters".into());
     }
@@ -131,7 +166,11 @@ pub fn decode_packet(bytes: &[u8]) -> Result<(Packet, usize), String> {
             data_len,
             ids: body.to_vec(),
         }),
-        other => return Err(format!("instruction {other:#04X}, not Sync Write or Read")),
+        other => {
+            return Err(format!(
+                "instruction {other:#04X}, not Sync Write, Sync Read or Write"
+            ))
+        }
     };
     Ok((packet, total))
 }
@@ -144,7 +183,7 @@ pub fn decode_sync_write(bytes: &[u8]) -> Result<(SyncWrite, usize), String> {
     }
 }
 
-/// Decodes a byte stream that must be nothing but back-to-back Sync Writes and Sync Reads.
+/// Decodes a byte stream that must be nothing but back-to-back instructions of those kinds.
 pub fn decode_stream(mut bytes: &[u8]) -> Result<Vec<Packet>, String> {
     let mut packets = Vec::new();
     while !bytes.is_empty() {
@@ -159,8 +198,8 @@ pub fn decode_stream(mut bytes: &[u8]) -> Result<Vec<Packet>, String> {
 /// The stream as the firmware sends it, split and checked for shape.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Stream {
-    /// IDs switched on by the start-up Torque Enable (empty when no frame was sent, which is
-    /// what nobody answering the start-up read gives).
+    /// IDs the start-up Torque Enable writes went to, in order (empty when no servo answered
+    /// the start-up read).
     pub torque_on: Vec<u8>,
     /// The Goal Position Sync Writes, one per tick.
     pub writes: Vec<SyncWrite>,
@@ -169,34 +208,31 @@ pub struct Stream {
 }
 
 /// Splits the firmware's stream: first a start-up Sync Read of Present Position (132, 4
-/// bytes) of IDs 11..15, then at most one Sync Write of Torque Enable (64, 1 byte, value 1),
-/// then one Goal Position Sync Write per tick, each followed by the same Sync Read on the
-/// ticks that are multiples of [`SYNC_READ_PERIOD_TICKS`]. Anything else is an error.
+/// bytes) of IDs 11..15; then, if servos answered it, one Write of Torque Enable (64) = 1
+/// to each of them; then one Goal Position Sync Write per tick, each followed by the same
+/// Sync Read on the ticks that are multiples of [`SYNC_READ_PERIOD_TICKS`]. Anything else
+/// is an error.
 pub fn split_stream(packets: Vec<Packet>) -> Result<Stream, String> {
     let ids: Vec<u8> = rig::SERVOS.iter().map(|s| s.id().get()).collect();
     let is_position_read = |r: &SyncRead| r.address == 132 && r.data_len == 4 && r.ids == ids;
+    let is_goals = |w: &SyncWrite| w.address == 116 && w.data_len == 4;
     let mut stream = Stream::default();
     let mut packets = packets.into_iter().enumerate().peekable();
     match packets.next() {
         Some((_, Packet::SyncRead(r))) if is_position_read(&r) => {}
         other => return Err(format!("packet 0: not the start-up Sync Read: {other:?}")),
     }
-    if let Some((_, Packet::SyncWrite(w))) = packets.peek() {
-        if w.address == 64 {
-            if w.data_len != 1
-                || w.entries
-                    .iter()
-                    .any(|(id, d)| d != &[1] || !ids.contains(id))
-            {
-                return Err(format!("packet 1: a malformed Torque Enable: {w:?}"));
-            }
-            stream.torque_on = w.entries.iter().map(|(id, _)| *id).collect();
-            packets.next();
+    while let Some((n, Packet::Write(t))) =
+        packets.next_if(|(_, p)| matches!(p, Packet::Write(w) if w.address == 64))
+    {
+        if t.data != [1] || !ids.contains(&t.id) || stream.torque_on.contains(&t.id) {
+            return Err(format!("packet {n}: a malformed Torque Enable: {t:?}"));
         }
+        stream.torque_on.push(t.id);
     }
     for (n, packet) in packets {
         match packet {
-            Packet::SyncWrite(w) if w.address == 116 && w.data_len == 4 => stream.writes.push(w),
+            Packet::SyncWrite(w) if is_goals(&w) => stream.writes.push(w),
             Packet::SyncRead(r) if is_position_read(&r) => {
                 let Some(tick) = stream.writes.len().checked_sub(1) else {
                     return Err(format!("packet {n}: a second Sync Read before any goal"));
