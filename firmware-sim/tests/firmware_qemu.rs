@@ -69,6 +69,7 @@ fn firmware_streams_sync_writes_matching_host_core() {
         "one Sync Write per tick"
     );
     assert!(stream.torque_on.is_empty(), "nobody answered, so no torque");
+    assert!(stream.hold.is_empty(), "nobody answered, so no hold frame");
     let read_ticks: Vec<usize> = (0..ticks as usize).step_by(10).collect();
     assert_eq!(
         stream.read_ticks, read_ticks,
@@ -235,7 +236,10 @@ struct PeerLog {
     raw: Vec<u8>,
     /// IDs whose torque was switched on.
     torque_on: Vec<u8>,
-    /// The goals of every Goal Position Sync Write.
+    /// IDs whose Goal Position was not where they stood when their torque went on: they
+    /// would have jumped.
+    moved_at_torque_on: Vec<u8>,
+    /// The goals of every Goal Position Sync Write, the start-up hold frame's first.
     goals: Vec<Vec<(u8, i32)>>,
     /// Sync Reads answered.
     reads: usize,
@@ -270,9 +274,10 @@ fn status_frame(id: u8, params: &[u8]) -> Vec<u8> {
     frame[..n].to_vec()
 }
 
-/// Five perfect servos on the master side of a pty: each reports `POWER_ON` until its
-/// torque is on, and from then the last goal it was sent; they answer every Sync Read and
-/// Write at once, with core's status encoder.
+/// Five perfect servos on the master side of a pty: each has a Goal Position register,
+/// written by every Goal Position Sync Write, and reports `POWER_ON` until its torque is
+/// on, from then its goal (at once: at torque on, it moves to the goal it holds); they
+/// answer every Sync Read and Write at once, with core's status encoder.
 #[cfg(target_os = "linux")]
 fn serve_perfect_servos(
     mut master: std::fs::File,
@@ -285,6 +290,7 @@ fn serve_perfect_servos(
         .map(|s| s.id().get())
         .collect();
     let mut present = POWER_ON;
+    let mut goal: [Option<i32>; support::SERVO_COUNT] = [None; support::SERVO_COUNT];
     let mut torque = [false; support::SERVO_COUNT];
     let mut log = PeerLog::default();
     let mut pending: Vec<u8> = Vec::new();
@@ -318,6 +324,12 @@ fn serve_perfect_servos(
             match packet {
                 support::Packet::Write(w) if w.address == 64 => {
                     if let Some(i) = ids.iter().position(|x| *x == w.id) {
+                        if goal[i] != Some(present[i]) {
+                            log.moved_at_torque_on.push(w.id);
+                        }
+                        if let Some(g) = goal[i] {
+                            present[i] = g;
+                        }
                         torque[i] = w.data == [1];
                         log.torque_on.push(w.id);
                         write_all_to(&mut master, &status_frame(w.id, &[]));
@@ -328,6 +340,7 @@ fn serve_perfect_servos(
                     let goals = support::goals_of(&w);
                     for (id, g) in &goals {
                         if let Some(i) = ids.iter().position(|x| x == id) {
+                            goal[i] = Some(*g);
                             if torque[i] {
                                 present[i] = *g;
                             }
@@ -381,21 +394,36 @@ fn firmware_reads_present_positions_from_servos_on_a_pty() {
             .join(" ")
     };
 
-    // Start-up: all five answered, torque went on for all five, and the step limiter
-    // started from where they stood.
+    // Start-up: all five answered, their goals were set where they stood, torque went on
+    // for all five without moving one, and the step limiter started from where they stood.
     assert_eq!(report.startup_positions_known, 5, "{}", figures());
     assert_eq!(report.startup_torque_on, 5, "{}", figures());
     assert_eq!(log.torque_on, [11, 12, 13, 14, 15]);
+    assert_eq!(
+        log.moved_at_torque_on,
+        Vec::<u8>::new(),
+        "torque on moved servos"
+    );
     let packets = support::decode_stream(&log.raw).expect("the firmware's frames");
     let stream = support::split_stream(packets).expect("the firmware's stream");
+    let at_power_on: Vec<(u8, i32)> = [11, 12, 13, 14, 15].into_iter().zip(POWER_ON).collect();
+    assert_eq!(
+        stream.hold, at_power_on,
+        "the hold frame: goals where the servos said they were"
+    );
     assert_eq!(stream.torque_on, [11, 12, 13, 14, 15]);
+    assert_eq!(log.goals.first(), Some(&at_power_on));
     let read_ticks: Vec<usize> = (0..ticks as usize).step_by(10).collect();
     assert_eq!(
         stream.read_ticks, read_ticks,
         "a Sync Read every tenth tick"
     );
     assert_eq!(stream.writes.len(), ticks as usize);
-    assert_eq!(log.goals.len(), ticks as usize);
+    assert_eq!(
+        log.goals.len(),
+        ticks as usize + 1,
+        "the hold frame, then one a tick"
+    );
     let expected = support::expected_goal_ticks_from(ticks, POWER_ON.map(Ticks));
     let tick_goals = stream.writes.iter().map(support::goals_of);
     for (tick, (got, want)) in tick_goals.zip(&expected.frames).enumerate() {
@@ -474,27 +502,30 @@ fn firmware_drives_the_virtual_servos() {
 
     let start: [Ticks; support::SERVO_COUNT] = start.try_into().expect("five servos");
     let expected = support::expected_goal_ticks_from(ticks, start);
-    // QEMU may exit while the last frames are still in the pty; give the bus a moment.
+    // QEMU may exit while the last frames are still in the pty; give the bus a moment. The
+    // hold frame comes first: before torque goes on, Goal Position := where each servo is.
     let deadline = std::time::Instant::now() + Duration::from_secs(2);
     while ids
         .iter()
-        .any(|id| bus.goal_positions(*id).len() < ticks as usize)
+        .any(|id| bus.goal_positions(*id).len() < ticks as usize + 1)
         && std::time::Instant::now() < deadline
     {
         std::thread::sleep(Duration::from_millis(20));
     }
     for (s, id) in ids.iter().enumerate() {
         let got = bus.goal_positions(*id);
-        let want: Vec<i32> = expected.frames.iter().map(|f| f[s].1).collect();
+        let want: Vec<i32> = std::iter::once(start[s].0)
+            .chain(expected.frames.iter().map(|f| f[s].1))
+            .collect();
         assert_eq!(
             got.len(),
             want.len(),
-            "servo {}: one goal per tick",
+            "servo {}: the hold goal, then one goal per tick",
             id.get()
         );
         if let Some(tick) = got.iter().zip(&want).position(|(g, w)| g != w) {
             panic!(
-                "servo {}: tick {tick}: virtual servo got {} but host core computes {}",
+                "servo {}: goal {tick} (0: the hold frame): virtual servo got {} but host core computes {}",
                 id.get(),
                 got[tick],
                 want[tick]

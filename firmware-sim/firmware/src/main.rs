@@ -7,7 +7,8 @@
 //! at the start of each tick; silence (QEMU's `-serial file:`) counts as timeouts and
 //! changes nothing else. All of it goes through core's `ServoBus` trait, which [`bus`]
 //! implements over UART0. Before the first tick, [`start_up`] asks the servos where they
-//! are, starts the step limiter there and switches torque on for those that answered.
+//! are, starts the step limiter there, sets the goals of those that answered to where they
+//! stand and only then switches their torque on.
 //!
 //! After [`TICKS`] ticks it reports, over semihosting, what the host's tests and budget check
 //! read: frames and bytes sent, instructions per tick (from SysTick under QEMU's `-icount`,
@@ -191,11 +192,13 @@ struct StartUp {
 
 /// Start-up, before the first animation tick: asks where the servos are (one Sync Read),
 /// waits for the replies or [`bus::STARTUP_TIMEOUT_TICKS`], and seeds the step limiter from
-/// the positions that came back ([`START_TICKS`], the centre, for the rest). Then Torque
-/// Enable for the servos that answered only, one acknowledged write each. A servo whose
-/// position is unknown never gets torque: its goals go out with the others', and it stays
-/// limp. With nobody on the line (QEMU's file capture) nothing answers and nothing more goes
-/// out. Returns the tick count it ended on.
+/// the positions that came back ([`START_TICKS`], the centre, for the rest). Then, for the
+/// servos that answered only: one Sync Write of Goal Position = the position each reported,
+/// so that switching torque on moves nothing (a servo holds whatever goal it last had), and
+/// Torque Enable, one acknowledged write each. A servo whose position is unknown never gets
+/// torque: its goals go out with the others', and it stays limp. With nobody on the line
+/// (QEMU's file capture) nothing answers and nothing more goes out. Returns the tick count
+/// it ended on.
 fn start_up(
     bus: &mut Bus<board::Uart0>,
     feedback: &mut Feedback,
@@ -216,21 +219,30 @@ fn start_up(
 
     let mut start = START_TICKS;
     let mut ids = [ServoId::BROADCAST; bus::SERVO_COUNT];
+    let mut at = START_TICKS;
     let mut known = 0;
     for ((&id, reading), slot) in bus::IDS.iter().zip(feedback.readings()).zip(&mut start) {
-        if let (Some(t), Some(i)) = (reading.position(), ids.get_mut(known)) {
+        if let (Some(t), Some(i), Some(a)) =
+            (reading.position(), ids.get_mut(known), at.get_mut(known))
+        {
             *slot = t;
             *i = id;
+            *a = t;
             known += 1;
         }
     }
     playback.seed(start);
     let mut torque_on = 0;
-    for &id in ids.get(..known).unwrap_or(&[]) {
-        // A servo that does not acknowledge stays limp: counted, and the stream goes on, as
-        // its goals are harmless to a servo without torque.
-        if bus.set_torque(id, true).is_ok() {
-            torque_on += 1;
+    if let (Some(ids), Some(at)) = (ids.get(..known), at.get(..known)) {
+        if !ids.is_empty() {
+            on_bus(bus.write_goals(ids, at));
+            for &id in ids {
+                // A servo that does not acknowledge stays limp: counted, and the stream goes
+                // on, as its goals are harmless to a servo without torque.
+                if bus.set_torque(id, true).is_ok() {
+                    torque_on += 1;
+                }
+            }
         }
     }
     // The exchanges may have taken ticks of their own: the first tick waits for the next.

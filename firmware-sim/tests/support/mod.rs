@@ -48,7 +48,7 @@ pub struct Write {
 /// An instruction the firmware sends.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Packet {
-    /// Goals, every tick.
+    /// Goals, every tick (and once at start-up, the hold frame).
     SyncWrite(SyncWrite),
     /// Present positions asked for, every tenth tick.
     SyncRead(SyncRead),
@@ -198,8 +198,11 @@ pub fn decode_stream(mut bytes: &[u8]) -> Result<Vec<Packet>, String> {
 /// The stream as the firmware sends it, split and checked for shape.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Stream {
-    /// IDs the start-up Torque Enable writes went to, in order (empty when no servo answered
-    /// the start-up read).
+    /// The start-up hold frame's (ID, goal ticks): Goal Position set to where each servo
+    /// said it was, before its torque goes on (empty when no servo answered the start-up
+    /// read, and then no hold frame was sent).
+    pub hold: Vec<(u8, i32)>,
+    /// IDs the start-up Torque Enable writes went to, in order: the hold frame's.
     pub torque_on: Vec<u8>,
     /// The Goal Position Sync Writes, one per tick.
     pub writes: Vec<SyncWrite>,
@@ -208,27 +211,52 @@ pub struct Stream {
 }
 
 /// Splits the firmware's stream: first a start-up Sync Read of Present Position (132, 4
-/// bytes) of IDs 11..15; then, if servos answered it, one Write of Torque Enable (64) = 1
-/// to each of them; then one Goal Position Sync Write per tick, each followed by the same
-/// Sync Read on the ticks that are multiples of [`SYNC_READ_PERIOD_TICKS`]. Anything else
-/// is an error.
+/// bytes) of IDs 11..15; then, if servos answered it, the hold frame (a Goal Position Sync
+/// Write to those servos) and one Write of Torque Enable (64, value 1) to each of them, in
+/// the hold frame's order; then one Goal Position Sync Write per tick, each followed by the
+/// same Sync Read on the ticks that are multiples of [`SYNC_READ_PERIOD_TICKS`]. Anything
+/// else is an error. A Goal Position Sync Write right after the start-up read is the hold
+/// frame when Torque Enable follows it; tick 0's is followed by its Sync Read.
 pub fn split_stream(packets: Vec<Packet>) -> Result<Stream, String> {
     let ids: Vec<u8> = rig::SERVOS.iter().map(|s| s.id().get()).collect();
     let is_position_read = |r: &SyncRead| r.address == 132 && r.data_len == 4 && r.ids == ids;
     let is_goals = |w: &SyncWrite| w.address == 116 && w.data_len == 4;
+    let is_torque_on = |p: &Packet| matches!(p, Packet::Write(w) if w.address == 64);
     let mut stream = Stream::default();
     let mut packets = packets.into_iter().enumerate().peekable();
     match packets.next() {
         Some((_, Packet::SyncRead(r))) if is_position_read(&r) => {}
         other => return Err(format!("packet 0: not the start-up Sync Read: {other:?}")),
     }
-    while let Some((n, Packet::Write(t))) =
-        packets.next_if(|(_, p)| matches!(p, Packet::Write(w) if w.address == 64))
-    {
-        if t.data != [1] || !ids.contains(&t.id) || stream.torque_on.contains(&t.id) {
-            return Err(format!("packet {n}: a malformed Torque Enable: {t:?}"));
+    let mut packets: Vec<(usize, Packet)> = packets.collect();
+    let hold = match packets.as_slice() {
+        [(_, Packet::SyncWrite(w)), (_, next), ..] if is_goals(w) && is_torque_on(next) => {
+            Some(goals_of(w))
         }
-        stream.torque_on.push(t.id);
+        _ => None,
+    };
+    if let Some(hold) = hold {
+        let held: Vec<u8> = hold.iter().map(|(id, _)| *id).collect();
+        if held.iter().any(|id| !ids.contains(id)) {
+            return Err(format!("packet 1: a hold frame for servos {held:?}"));
+        }
+        let enables = packets[1..]
+            .iter()
+            .take_while(|(_, p)| is_torque_on(p))
+            .count();
+        for (n, p) in packets.drain(..1 + enables).skip(1) {
+            match p {
+                Packet::Write(t) if t.data == [1] => stream.torque_on.push(t.id),
+                other => return Err(format!("packet {n}: a malformed Torque Enable: {other:?}")),
+            }
+        }
+        if stream.torque_on != held {
+            return Err(format!(
+                "Torque Enable went to {:?}, the hold frame held {held:?}",
+                stream.torque_on
+            ));
+        }
+        stream.hold = hold;
     }
     for (n, packet) in packets {
         match packet {
