@@ -16,7 +16,7 @@ mod bus;
 use armature_core::dynamixel::bus::{BusError, BusErrorKind, Micros, ReadFault, Reading, ServoBus};
 use armature_core::dynamixel::control_table::{ModelNumber, PRESENT_POSITION, TORQUE_ENABLE};
 use armature_core::dynamixel::{self, ErrorField, ErrorNumber, ServoId};
-use armature_core::servo::Ticks;
+use armature_core::servo::{TickRange, Ticks};
 use bus::{
     Bus, Feedback, Port, EXCHANGE_TIMEOUT_TICKS, IDS, REPLY_TIMEOUT_TICKS, SERVO_COUNT,
     STARTUP_TIMEOUT_TICKS,
@@ -566,8 +566,12 @@ fn feedback_keeps_positions_and_the_tracking_error_of_its_reads() {
     assert!(!feedback.poll(&mut bus).unwrap());
     assert_eq!(feedback.tracking_error_max(), 7);
     feedback.close(&mut bus).unwrap();
-    assert_eq!(feedback.readings()[4], Reading::Missed(ReadFault::Timeout));
-    // Servo 15 keeps the position it last reported.
+    // Servo 15 did not answer this time: unknown now, for a start, but it keeps the
+    // position it last reported.
+    assert_eq!(
+        feedback.known(GOALS, TickRange::POSITION_MODE).ids(),
+        &IDS[..4]
+    );
     assert_eq!(feedback.present()[4], Some(Ticks(GOALS[4].0 + 500)));
     assert_eq!(feedback.present()[0], Some(Ticks(GOALS[0].0 - 7)));
 
@@ -576,6 +580,42 @@ fn feedback_keeps_positions_and_the_tracking_error_of_its_reads() {
     assert!(feedback.poll(&mut bus).unwrap());
     assert_eq!(bus.stats().rx_unexpected, 5);
     assert_eq!(feedback.tracking_error_max(), 7);
+}
+
+#[test]
+fn a_start_is_known_only_within_one_turn() {
+    let (mut bus, line) = bus_at(0);
+    let mut feedback = Feedback::new();
+    feedback.request(&mut bus, None).unwrap();
+    let failed = ErrorField::new(false, Some(ErrorNumber::ResultFail));
+    let mut bytes = status(11, ErrorField::OK, &1800i32.to_le_bytes());
+    bytes.extend(status(12, ErrorField::OK, &5000i32.to_le_bytes())); // another mode
+    bytes.extend(status(13, failed, &[]));
+    bytes.extend(status(14, ErrorField::OK, &(-3i32).to_le_bytes())); // a bad reading
+    bytes.extend(status(15, ErrorField::OK, &4095i32.to_le_bytes()));
+    line.borrow_mut().arrive(0, &bytes);
+    assert!(feedback.poll(&mut bus).unwrap());
+    let fallback = [Ticks::CENTER; SERVO_COUNT];
+    let known = feedback.known(fallback, TickRange::POSITION_MODE);
+    assert_eq!(known.ids(), [id(11), id(15)]);
+    assert_eq!(known.positions(), [Ticks(1800), Ticks(4095)]);
+    assert_eq!(
+        known.start,
+        [1800, 2048, 2048, 2048, 4095].map(Ticks),
+        "the centre where the position is unknown"
+    );
+    // The report still says what they said.
+    assert_eq!(feedback.present()[1], Some(Ticks(5000)));
+
+    // Nobody answering: nothing known, the fallback everywhere.
+    let (mut bus, line) = bus_at(0);
+    let mut feedback = Feedback::new();
+    feedback.request(&mut bus, None).unwrap();
+    line.borrow_mut().at_tick(u64::from(REPLY_TIMEOUT_TICKS));
+    assert!(feedback.poll(&mut bus).unwrap());
+    let known = feedback.known(fallback, TickRange::POSITION_MODE);
+    assert!(known.ids().is_empty() && known.positions().is_empty());
+    assert_eq!(known.start, fallback);
 }
 
 #[test]

@@ -34,7 +34,7 @@ use armature_core::dynamixel::{
     self, EncodeError, ErrorField, PingReply, Receiver, ServoId, StatusPacket,
 };
 use armature_core::rigs::openmanipulator_x as rig;
-use armature_core::servo::Ticks;
+use armature_core::servo::{TickRange, Ticks};
 
 /// Servos read: the rig's, in `rig::SERVOS` order. A request names at most this many.
 pub const SERVO_COUNT: usize = rig::SERVOS.len();
@@ -672,12 +672,34 @@ impl Feedback {
         self.open = !done;
     }
 
-    /// The open (or last) read's readings, one per servo.
-    pub fn readings(&self) -> &[Reading; SERVO_COUNT] {
-        &self.readings
+    /// What the last read says about where the servos stand: the positions within `range`
+    /// (outside it, a servo in another mode or a bad reading, which the player would refuse
+    /// as a start), `fallback`'s for the rest.
+    pub fn known(&self, fallback: [Ticks; SERVO_COUNT], range: TickRange) -> Known {
+        let mut known = Known {
+            start: fallback,
+            ids: [ServoId::BROADCAST; SERVO_COUNT],
+            at: fallback,
+            len: 0,
+        };
+        for ((&id, reading), slot) in IDS.iter().zip(&self.readings).zip(&mut known.start) {
+            let position = reading.position().filter(|&t| range.contains(t));
+            if let (Some(t), Some(i), Some(a)) = (
+                position,
+                known.ids.get_mut(known.len),
+                known.at.get_mut(known.len),
+            ) {
+                *slot = t;
+                *i = id;
+                *a = t;
+                known.len += 1;
+            }
+        }
+        known
     }
 
-    /// The last Present Position each servo reported (`None` before its first).
+    /// The last Present Position each servo reported (`None` before its first), whatever
+    /// its value.
     pub fn present(&self) -> &[Option<Ticks>; SERVO_COUNT] {
         &self.present
     }
@@ -686,5 +708,27 @@ impl Feedback {
     /// being the one sent in the request's tick.
     pub fn tracking_error_max(&self) -> u32 {
         self.tracking_error_max
+    }
+}
+
+/// Where the servos stand, as a read said (see [`Feedback::known`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Known {
+    /// Each servo's start, in [`IDS`] order: its position when known, else the fallback's.
+    pub start: [Ticks; SERVO_COUNT],
+    ids: [ServoId; SERVO_COUNT],
+    at: [Ticks; SERVO_COUNT],
+    len: usize,
+}
+
+impl Known {
+    /// The servos whose position is known, in [`IDS`] order.
+    pub fn ids(&self) -> &[ServoId] {
+        self.ids.get(..self.len).unwrap_or(&[])
+    }
+
+    /// Their positions, one per servo of [`Known::ids`].
+    pub fn positions(&self) -> &[Ticks] {
+        self.at.get(..self.len).unwrap_or(&[])
     }
 }

@@ -28,7 +28,7 @@ mod bus;
 mod playback;
 
 use armature_core::dynamixel::bus::ServoBus;
-use armature_core::dynamixel::ServoId;
+use armature_core::servo::TickRange;
 use armature_fw_report::Report;
 use bus::{Bus, BusStats, Feedback};
 use playback::{Playback, PlaybackError, START_TICKS};
@@ -184,7 +184,7 @@ fn on_bus<T>(r: Result<T, bus::Error>) -> T {
 
 /// What start-up found.
 struct StartUp {
-    /// Servos whose present position came back.
+    /// Servos whose present position came back, within one turn.
     known: u32,
     /// Of those, servos that acknowledged Torque Enable.
     torque_on: u32,
@@ -192,13 +192,14 @@ struct StartUp {
 
 /// Start-up, before the first animation tick: asks where the servos are (one Sync Read),
 /// waits for the replies or [`bus::STARTUP_TIMEOUT_TICKS`], and seeds the step limiter from
-/// the positions that came back ([`START_TICKS`], the centre, for the rest). Then, for the
-/// servos that answered only: one Sync Write of Goal Position = the position each reported,
-/// so that switching torque on moves nothing (a servo holds whatever goal it last had), and
-/// Torque Enable, one acknowledged write each. A servo whose position is unknown never gets
-/// torque: its goals go out with the others', and it stays limp. With nobody on the line
-/// (QEMU's file capture) nothing answers and nothing more goes out. Returns the tick count
-/// it ended on.
+/// the positions that came back within one turn ([`START_TICKS`], the centre, for the rest;
+/// a position outside it is a servo in another mode or a bad reading, and counts as
+/// unknown). Then, for the servos whose position is known only: one Sync Write of Goal
+/// Position = the position each reported, so that switching torque on moves nothing (a
+/// servo holds whatever goal it last had), and Torque Enable, one acknowledged write each.
+/// A servo whose position is unknown never gets torque: its goals go out with the others',
+/// and it stays limp. With nobody on the line (QEMU's file capture) nothing answers and
+/// nothing more goes out. Returns the tick count it ended on.
 fn start_up(
     bus: &mut Bus<board::Uart0>,
     feedback: &mut Feedback,
@@ -217,31 +218,16 @@ fn start_up(
     on_bus(feedback.close(bus));
     bus.set_reply_timeout(bus::REPLY_TIMEOUT_TICKS);
 
-    let mut start = START_TICKS;
-    let mut ids = [ServoId::BROADCAST; bus::SERVO_COUNT];
-    let mut at = START_TICKS;
-    let mut known = 0;
-    for ((&id, reading), slot) in bus::IDS.iter().zip(feedback.readings()).zip(&mut start) {
-        if let (Some(t), Some(i), Some(a)) =
-            (reading.position(), ids.get_mut(known), at.get_mut(known))
-        {
-            *slot = t;
-            *i = id;
-            *a = t;
-            known += 1;
-        }
-    }
-    playback.seed(start);
+    let known = feedback.known(START_TICKS, TickRange::POSITION_MODE);
+    playback.seed(known.start);
     let mut torque_on = 0;
-    if let (Some(ids), Some(at)) = (ids.get(..known), at.get(..known)) {
-        if !ids.is_empty() {
-            on_bus(bus.write_goals(ids, at));
-            for &id in ids {
-                // A servo that does not acknowledge stays limp: counted, and the stream goes
-                // on, as its goals are harmless to a servo without torque.
-                if bus.set_torque(id, true).is_ok() {
-                    torque_on += 1;
-                }
+    if !known.ids().is_empty() {
+        on_bus(bus.write_goals(known.ids(), known.positions()));
+        for &id in known.ids() {
+            // A servo that does not acknowledge stays limp: counted, and the stream goes on,
+            // as its goals are harmless to a servo without torque.
+            if bus.set_torque(id, true).is_ok() {
+                torque_on += 1;
             }
         }
     }
@@ -249,7 +235,7 @@ fn start_up(
     (
         board::ticks(),
         StartUp {
-            known: u32::try_from(known).unwrap_or(u32::MAX),
+            known: u32::try_from(known.ids().len()).unwrap_or(u32::MAX),
             torque_on,
         },
     )

@@ -379,8 +379,8 @@ report! {
     /// The last Present Position of each servo, Dynamixel ticks, in the rig's servo order;
     /// `None` (`-`) for a servo that never answered.
     present_position_ticks: [Option<i32>; SERVO_COUNT],
-    /// Servos whose position came back at start-up (their goals were set there before
-    /// torque went on).
+    /// Servos whose position came back at start-up, within one turn (their goals were set
+    /// there before torque went on).
     startup_positions_known: u32,
     /// Of those, servos that acknowledged Torque Enable.
     startup_torque_on: u32,
