@@ -72,6 +72,7 @@ fn firmware_streams_sync_writes_matching_host_core() {
         "one Sync Write per tick"
     );
     assert!(stream.torque_on.is_empty(), "nobody answered, so no torque");
+    assert!(stream.hold.is_empty(), "nobody answered, so no hold frame");
     let read_ticks: Vec<usize> = (0..ticks as usize).step_by(10).collect();
     assert_eq!(
         stream.read_ticks, read_ticks,
@@ -130,6 +131,7 @@ fn firmware_streams_sync_writes_matching_host_core() {
         ("rx_bytes", report.rx_bytes, 0),
         ("rx_frame_errors", report.rx_frame_errors, 0),
         ("startup_positions_known", report.startup_positions_known, 0),
+        ("startup_torque_on", report.startup_torque_on, 0),
     ] {
         assert_eq!(u64::from(got), want, "{key}");
     }
@@ -245,29 +247,65 @@ const POWER_ON: [i32; support::SERVO_COUNT] = [1800, 2300, 1900, 2048, 2200];
 /// What the stand-in servos saw.
 #[derive(Debug, Default)]
 struct PeerLog {
+    /// Every byte the firmware sent, for [`support::split_stream`].
+    raw: Vec<u8>,
     /// IDs whose torque was switched on.
     torque_on: Vec<u8>,
-    /// The goals of every Goal Position Sync Write.
+    /// IDs whose Goal Position was not where they stood when their torque went on: they
+    /// would have jumped.
+    moved_at_torque_on: Vec<u8>,
+    /// The goals of every Goal Position Sync Write, the start-up hold frame's first.
     goals: Vec<Vec<(u8, i32)>>,
     /// Sync Reads answered.
     reads: usize,
 }
 
-/// Five perfect servos on the master side of a pty: each reports `POWER_ON` until its
-/// torque is on, and from then the last goal it was sent; they answer every Sync Read at
-/// once, with core's status encoder. Stands in for the virtual servo bus until it lands.
+/// Writes `bytes` to the pty's master, waiting out a full buffer.
+#[cfg(target_os = "linux")]
+fn write_all_to(master: &mut std::fs::File, bytes: &[u8]) {
+    use std::io::{ErrorKind, Write};
+    let mut rest = bytes;
+    while !rest.is_empty() {
+        match master.write(rest) {
+            Ok(n) => rest = &rest[n..],
+            Err(e) if e.kind() == ErrorKind::WouldBlock => {
+                std::thread::sleep(Duration::from_micros(100))
+            }
+            Err(e) => panic!("writing replies: {e}"),
+        }
+    }
+}
+
+/// A status from servo `id`, by core's encoder.
+fn status_frame(id: u8, params: &[u8]) -> Vec<u8> {
+    let mut frame = [0u8; 32];
+    let n = dynamixel::encode_status(
+        &mut frame,
+        ServoId::new(id).unwrap(),
+        ErrorField::OK,
+        params,
+    )
+    .unwrap();
+    frame[..n].to_vec()
+}
+
+/// Five perfect servos on the master side of a pty: each has a Goal Position register,
+/// written by every Goal Position Sync Write, and reports `POWER_ON` until its torque is
+/// on, from then its goal (at once: at torque on, it moves to the goal it holds); they
+/// answer every Sync Read and Write at once, with core's status encoder.
 #[cfg(target_os = "linux")]
 fn serve_perfect_servos(
     mut master: std::fs::File,
     done: std::sync::Arc<std::sync::atomic::AtomicBool>,
 ) -> PeerLog {
-    use std::io::{ErrorKind, Read, Write};
+    use std::io::{ErrorKind, Read};
     use std::os::fd::AsRawFd;
     let ids: Vec<u8> = armature_core::rigs::openmanipulator_x::SERVOS
         .iter()
         .map(|s| s.id().get())
         .collect();
     let mut present = POWER_ON;
+    let mut goal: [Option<i32>; support::SERVO_COUNT] = [None; support::SERVO_COUNT];
     let mut torque = [false; support::SERVO_COUNT];
     let mut log = PeerLog::default();
     let mut pending: Vec<u8> = Vec::new();
@@ -283,7 +321,10 @@ fn serve_perfect_servos(
         // SAFETY: one valid pollfd for a descriptor this thread owns, for at most 5 ms.
         unsafe { libc::poll(&mut fds, 1, 5) };
         match master.read(&mut buf) {
-            Ok(n) if n > 0 => pending.extend_from_slice(&buf[..n]),
+            Ok(n) if n > 0 => {
+                pending.extend_from_slice(&buf[..n]);
+                log.raw.extend_from_slice(&buf[..n]);
+            }
             Ok(_) => {}
             Err(e) if e.kind() == ErrorKind::WouldBlock => {}
             // EIO while no slave is open; ours stays open, so this is transient at most.
@@ -296,20 +337,27 @@ fn serve_perfect_servos(
             let (packet, _) = support::decode_packet(&pending[..len]).expect("firmware frame");
             pending.drain(..len);
             match packet {
-                support::Packet::SyncWrite(w) if w.address == 64 => {
-                    for (id, _) in &w.entries {
-                        if let Some(i) = ids.iter().position(|x| x == id) {
-                            torque[i] = true;
-                            log.torque_on.push(*id);
+                support::Packet::Write(w) if w.address == 64 => {
+                    if let Some(i) = ids.iter().position(|x| *x == w.id) {
+                        if goal[i] != Some(present[i]) {
+                            log.moved_at_torque_on.push(w.id);
                         }
+                        if let Some(g) = goal[i] {
+                            present[i] = g;
+                        }
+                        torque[i] = w.data == [1];
+                        log.torque_on.push(w.id);
+                        write_all_to(&mut master, &status_frame(w.id, &[]));
                     }
                 }
+                support::Packet::Write(w) => panic!("a Write the firmware never sends: {w:?}"),
                 support::Packet::SyncWrite(w) => {
                     let goals = support::goals_of(&w);
-                    for (id, goal) in &goals {
+                    for (id, g) in &goals {
                         if let Some(i) = ids.iter().position(|x| x == id) {
+                            goal[i] = Some(*g);
                             if torque[i] {
-                                present[i] = *goal;
+                                present[i] = *g;
                             }
                         }
                     }
@@ -319,26 +367,9 @@ fn serve_perfect_servos(
                     let mut reply = Vec::new();
                     for id in &r.ids {
                         let i = ids.iter().position(|x| x == id).expect("a servo of ours");
-                        let mut frame = [0u8; 32];
-                        let n = dynamixel::encode_status(
-                            &mut frame,
-                            ServoId::new(*id).unwrap(),
-                            ErrorField::OK,
-                            &present[i].to_le_bytes(),
-                        )
-                        .unwrap();
-                        reply.extend_from_slice(&frame[..n]);
+                        reply.extend(status_frame(*id, &present[i].to_le_bytes()));
                     }
-                    let mut rest = &reply[..];
-                    while !rest.is_empty() {
-                        match master.write(rest) {
-                            Ok(n) => rest = &rest[n..],
-                            Err(e) if e.kind() == ErrorKind::WouldBlock => {
-                                std::thread::sleep(Duration::from_micros(100))
-                            }
-                            Err(e) => panic!("writing replies: {e}"),
-                        }
-                    }
+                    write_all_to(&mut master, &reply);
                     log.reads += 1;
                 }
             }
@@ -378,15 +409,41 @@ fn firmware_reads_present_positions_from_servos_on_a_pty() {
             .join(" ")
     };
 
-    // Start-up: all five answered, torque went on for all five, and the step limiter
-    // started from where they stood.
+    // Start-up: all five answered, their goals were set where they stood, torque went on
+    // for all five without moving one, and the step limiter started from where they stood.
     assert_eq!(report.startup_positions_known, 5, "{}", figures());
+    assert_eq!(report.startup_torque_on, 5, "{}", figures());
     assert_eq!(log.torque_on, [11, 12, 13, 14, 15]);
-    assert_eq!(log.goals.len(), ticks as usize);
+    assert_eq!(
+        log.moved_at_torque_on,
+        Vec::<u8>::new(),
+        "torque on moved servos"
+    );
+    let packets = support::decode_stream(&log.raw).expect("the firmware's frames");
+    let stream = support::split_stream(packets).expect("the firmware's stream");
+    let at_power_on: Vec<(u8, i32)> = [11, 12, 13, 14, 15].into_iter().zip(POWER_ON).collect();
+    assert_eq!(
+        stream.hold, at_power_on,
+        "the hold frame: goals where the servos said they were"
+    );
+    assert_eq!(stream.torque_on, [11, 12, 13, 14, 15]);
+    assert_eq!(log.goals.first(), Some(&at_power_on));
+    let read_ticks: Vec<usize> = (0..ticks as usize).step_by(10).collect();
+    assert_eq!(
+        stream.read_ticks, read_ticks,
+        "a Sync Read every tenth tick"
+    );
+    assert_eq!(stream.writes.len(), ticks as usize);
+    assert_eq!(
+        log.goals.len(),
+        ticks as usize + 1,
+        "the hold frame, then one a tick"
+    );
     let expected = support::expected_goal_ticks_from(ticks, POWER_ON.map(Ticks));
-    for (tick, (got, want)) in log.goals.iter().zip(&expected.frames).enumerate() {
+    let tick_goals = stream.writes.iter().map(support::goals_of);
+    for (tick, (got, want)) in tick_goals.zip(&expected.frames).enumerate() {
         assert_eq!(
-            got, want,
+            &got, want,
             "tick {tick}: firmware vs host core from {POWER_ON:?}"
         );
     }
@@ -397,7 +454,8 @@ fn firmware_reads_present_positions_from_servos_on_a_pty() {
     assert!(report.goals_slewed);
     support::assert_near_reference(
         "firmware to stand-in servos",
-        &log.goals,
+        // The hold frame is start-up's, not a frame of the clip.
+        &log.goals[1..],
         POWER_ON.map(Ticks),
     );
 
@@ -461,30 +519,34 @@ fn firmware_drives_the_virtual_servos() {
     let report = out.report().expect("report");
     let ticks = runner::DEFAULT_TICKS;
     assert_eq!(report.startup_positions_known, 5);
+    assert_eq!(report.startup_torque_on, 5);
 
     let start: [Ticks; support::SERVO_COUNT] = start.try_into().expect("five servos");
     let expected = support::expected_goal_ticks_from(ticks, start);
-    // QEMU may exit while the last frames are still in the pty; give the bus a moment.
+    // QEMU may exit while the last frames are still in the pty; give the bus a moment. The
+    // hold frame comes first: before torque goes on, Goal Position := where each servo is.
     let deadline = std::time::Instant::now() + Duration::from_secs(2);
     while ids
         .iter()
-        .any(|id| bus.goal_positions(*id).len() < ticks as usize)
+        .any(|id| bus.goal_positions(*id).len() < ticks as usize + 1)
         && std::time::Instant::now() < deadline
     {
         std::thread::sleep(Duration::from_millis(20));
     }
     for (s, id) in ids.iter().enumerate() {
         let got = bus.goal_positions(*id);
-        let want: Vec<i32> = expected.frames.iter().map(|f| f[s].1).collect();
+        let want: Vec<i32> = std::iter::once(start[s].0)
+            .chain(expected.frames.iter().map(|f| f[s].1))
+            .collect();
         assert_eq!(
             got.len(),
             want.len(),
-            "servo {}: one goal per tick",
+            "servo {}: the hold goal, then one goal per tick",
             id.get()
         );
         if let Some(tick) = got.iter().zip(&want).position(|(g, w)| g != w) {
             panic!(
-                "servo {}: tick {tick}: virtual servo got {} but host core computes {}",
+                "servo {}: goal {tick} (0: the hold frame): virtual servo got {} but host core computes {}",
                 id.get(),
                 got[tick],
                 want[tick]
@@ -497,7 +559,11 @@ fn firmware_drives_the_virtual_servos() {
             id.get()
         );
     }
-    let by_servo: Vec<Vec<i32>> = ids.iter().map(|id| bus.goal_positions(*id)).collect();
+    // Past the hold goal, start-up's, not a frame of the clip.
+    let by_servo: Vec<Vec<i32>> = ids
+        .iter()
+        .map(|id| bus.goal_positions(*id).split_off(1))
+        .collect();
     let sent: Vec<Vec<(u8, i32)>> = armature_tests::compare::by_frame(&by_servo)
         .into_iter()
         .map(|f| ids.iter().map(|id| id.get()).zip(f).collect())
