@@ -23,7 +23,10 @@
 //!   has answered, the implementation's reply timeout has passed (the missing ones then
 //!   read [`Reading::Missed`] with [`ReadFault::Timeout`]), [`ServoBus::close_present`],
 //!   or the next request, which closes it the same way. Replies that arrive after their
-//!   request closed are thrown away, never taken for the next request's.
+//!   request closed and before the next request goes out are thrown away. One that comes
+//!   later still cannot be told from an answer to the next request (a Protocol 2.0 status
+//!   does not say what it answers), which is why callers close a read before the next
+//!   frame rather than let it run on.
 
 use core::fmt;
 
