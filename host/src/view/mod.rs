@@ -11,6 +11,7 @@
 
 pub mod app;
 pub mod draw;
+pub mod input;
 pub mod projection;
 
 pub use app::{Action, App, AppError, Streaming};
