@@ -9,15 +9,24 @@
 //! Read of present positions, whose replies core's [`Receiver`] parses from whatever bytes
 //! have arrived, without ever sleeping to let the line go quiet. Every failure is put into
 //! words that say which servo and what happened ("servo 12: hardware error: overheating").
+//!
+//! The errors and their words are in `error`, the open Sync Read's bookkeeping in `read`;
+//! what they define is re-exported here, so `bus::BusError` and the rest keep their paths.
 
-use armature_core::dynamixel::bus::{self, BusErrorKind, Micros, ReadFault, Reading, ServoBus};
+mod error;
+mod read;
+
+pub use error::{describe_status, BusError};
+
+use armature_core::dynamixel::bus::{Micros, Reading, ServoBus};
 use armature_core::dynamixel::control_table::{self as ct, Address, PRESENT_POSITION};
 use armature_core::dynamixel::{
-    self as dxl, sync_write_goal_positions, ErrorNumber, HardwareErrorStatus, PingReply, Receiver,
-    ServoId,
+    self as dxl, sync_write_goal_positions, HardwareErrorStatus, PingReply, Receiver, ServoId,
 };
 use armature_core::servo::Ticks;
-use dynamixel2::{ReadError, TransferError, WriteError};
+use dynamixel2::TransferError;
+use error::{not_a_port, with_attempts, Failure};
+use read::OpenRead;
 use serial2::SerialPort;
 use std::io;
 use std::path::{Path, PathBuf};
@@ -33,282 +42,6 @@ pub const SETTLE_AFTER_ERROR: Duration = Duration::from_millis(150);
 
 /// Bytes of Present Position.
 const PRESENT_LEN: u16 = 4;
-
-/// What went wrong on the bus. `Display` names the servo and the failure; the OS's words,
-/// when there are any, are the error's source, printed once after it.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum BusError {
-    /// A baud rate the servos cannot use (and a serial port would divide by).
-    #[error(
-        "{baud} bps is not a rate Dynamixel X-series servos use (one of {})",
-        rates()
-    )]
-    UnsupportedBaud {
-        /// The rate asked for.
-        baud: u32,
-    },
-    /// The path is not a serial port at all.
-    #[error("{} is not a serial port ({what})", path.display())]
-    NotASerialPort {
-        /// The path.
-        path: PathBuf,
-        /// What it is instead.
-        what: &'static str,
-    },
-    /// The port could not be opened.
-    #[error("cannot open {}", path.display())]
-    Open {
-        /// The port.
-        path: PathBuf,
-        /// Why.
-        source: io::Error,
-    },
-    /// The port went away (adapter unplugged, virtual bus stopped).
-    #[error("the port {} is gone; is the adapter still plugged in?", path.display())]
-    PortGone {
-        /// The port.
-        path: PathBuf,
-        /// What the system said.
-        source: io::Error,
-    },
-    /// No answer in time.
-    #[error("servo {id}: no answer (timeout) after {attempts} attempts")]
-    Timeout {
-        /// The servo.
-        id: ServoId,
-        /// Attempts made.
-        attempts: u32,
-    },
-    /// The answer was corrupted.
-    #[error("servo {id}: corrupted answer ({detail}) after {attempts} attempts")]
-    Corrupt {
-        /// The servo.
-        id: ServoId,
-        /// What was wrong.
-        detail: String,
-        /// Attempts made.
-        attempts: u32,
-    },
-    /// The servo answered with an error status or its alert bit.
-    #[error("servo {id}: {}", describe_status(*error, *alert, *hardware))]
-    Status {
-        /// The servo.
-        id: ServoId,
-        /// The error number, if any (the alert bit alone carries none).
-        error: Option<ErrorNumber>,
-        /// The alert bit.
-        alert: bool,
-        /// The hardware error status, when it could be read.
-        hardware: Option<HardwareErrorStatus>,
-    },
-    /// An instruction that cannot be encoded (too many servos for one frame).
-    #[error("cannot encode the {what}")]
-    Encode {
-        /// Which instruction.
-        what: &'static str,
-        /// Why.
-        source: dxl::EncodeError,
-    },
-    /// Any other I/O failure.
-    #[error("I/O error on {}", path.display())]
-    Io {
-        /// The port.
-        path: PathBuf,
-        /// What the system said.
-        source: io::Error,
-    },
-}
-
-impl bus::BusError for BusError {
-    fn kind(&self) -> BusErrorKind {
-        match self {
-            BusError::Timeout { .. } => BusErrorKind::Timeout,
-            BusError::Corrupt { .. } => BusErrorKind::Corrupt,
-            BusError::Status { .. } => BusErrorKind::Status,
-            BusError::PortGone { .. } => BusErrorKind::PortGone,
-            _ => BusErrorKind::Other,
-        }
-    }
-
-    fn servo(&self) -> Option<ServoId> {
-        match self {
-            BusError::Timeout { id, .. }
-            | BusError::Corrupt { id, .. }
-            | BusError::Status { id, .. } => Some(*id),
-            _ => None,
-        }
-    }
-}
-
-impl BusError {
-    /// True for the failures that a retry may cure.
-    pub fn is_transient(&self) -> bool {
-        bus::BusError::kind(self).is_transient()
-    }
-}
-
-fn rates() -> String {
-    (0..=7u8)
-        .filter_map(ct::baud_rate)
-        .map(|r| r.to_string())
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// A status's error field in words.
-pub fn describe_status(
-    error: Option<ErrorNumber>,
-    alert: bool,
-    hw: Option<HardwareErrorStatus>,
-) -> String {
-    let mut parts = Vec::new();
-    if let Some(e) = error {
-        parts.push(format!("error status: {e}"));
-    }
-    if alert {
-        match hw {
-            Some(h) if !h.is_empty() => parts.push(format!("hardware error: {h}")),
-            Some(_) => parts.push("alert bit set (hardware error status reads clear)".to_string()),
-            None => parts.push("alert bit set (hardware error status unreadable)".to_string()),
-        }
-    }
-    if parts.is_empty() {
-        parts.push("unexpected status".to_string());
-    }
-    parts.join("; ")
-}
-
-/// True for I/O errors that mean the port itself is gone.
-fn is_gone(e: &io::Error) -> bool {
-    matches!(
-        e.kind(),
-        io::ErrorKind::BrokenPipe
-            | io::ErrorKind::NotConnected
-            | io::ErrorKind::ConnectionReset
-            | io::ErrorKind::UnexpectedEof
-            | io::ErrorKind::NotFound
-    ) || matches!(
-        e.raw_os_error(),
-        Some(5 /* EIO */ | 6 /* ENXIO */ | 19 /* ENODEV */)
-    )
-}
-
-/// What `path` is, when it is plainly not a serial port.
-fn not_a_port(path: &Path) -> Option<&'static str> {
-    let meta = std::fs::metadata(path).ok()?;
-    let t = meta.file_type();
-    if t.is_dir() {
-        return Some("a directory");
-    }
-    if t.is_file() {
-        return Some("a regular file");
-    }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        if t.is_fifo() {
-            return Some("a named pipe");
-        }
-        if t.is_socket() {
-            return Some("a socket");
-        }
-        if t.is_block_device() {
-            return Some("a block device");
-        }
-    }
-    None
-}
-
-/// A failed exchange, sorted by whether a retry may cure it.
-enum Failure {
-    Transient(BusError),
-    Fatal(BusError),
-}
-
-/// The last transient error with the number of attempts made.
-fn with_attempts(last: Option<BusError>, id: ServoId, attempts: u32) -> BusError {
-    match last {
-        Some(BusError::Timeout { id, .. }) => BusError::Timeout { id, attempts },
-        Some(BusError::Corrupt { id, detail, .. }) => BusError::Corrupt {
-            id,
-            detail,
-            attempts,
-        },
-        Some(other) => other,
-        None => BusError::Timeout { id, attempts },
-    }
-}
-
-/// The Sync Read of Present Position waiting for its replies.
-struct OpenRead {
-    ids: Vec<ServoId>,
-    readings: Vec<Reading>,
-    // A frame that failed its checks while this servo was the next to answer: if no good
-    // reply comes, the servo's answer was corrupted rather than missing.
-    garbled: Vec<bool>,
-    closes_at: Instant,
-}
-
-impl OpenRead {
-    fn complete(&self) -> bool {
-        !self.readings.contains(&Reading::Pending)
-    }
-
-    fn close(&mut self) {
-        for (r, garbled) in self.readings.iter_mut().zip(&self.garbled) {
-            if *r == Reading::Pending {
-                *r = Reading::Missed(if *garbled {
-                    ReadFault::Corrupt
-                } else {
-                    ReadFault::Timeout
-                });
-            }
-        }
-    }
-
-    /// Accounts for one frame the receiver produced.
-    fn take(
-        &mut self,
-        frame: Result<Result<dxl::StatusPacket<'_>, dxl::FrameError>, dxl::FrameError>,
-    ) {
-        let status = match frame {
-            Ok(Ok(status)) => status,
-            // An instruction: a half-duplex adapter echoing what was sent.
-            Ok(Err(_)) => return,
-            Err(_) => {
-                if let Some(i) = self.readings.iter().position(|r| *r == Reading::Pending) {
-                    if let Some(g) = self.garbled.get_mut(i) {
-                        *g = true;
-                    }
-                }
-                return;
-            }
-        };
-        let Some(i) = self.ids.iter().position(|&id| id == status.id) else {
-            return;
-        };
-        let Some(slot) = self.readings.get_mut(i) else {
-            return;
-        };
-        if *slot != Reading::Pending {
-            return; // a second answer from the same servo: not this request's
-        }
-        *slot = if status.error.alert() || status.error.error().is_some() {
-            Reading::Missed(ReadFault::Status(status.error))
-        } else {
-            match *status.params {
-                [a, b, c, d] => Reading::Position(Ticks(i32::from_le_bytes([a, b, c, d]))),
-                _ => {
-                    if let Some(g) = self.garbled.get_mut(i) {
-                        *g = true;
-                    }
-                    Reading::Pending
-                }
-            }
-        };
-    }
-}
 
 /// Counts of what crossed the bus, for the summary and the benchmarks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -408,69 +141,6 @@ impl SerialBus {
         self.counters
     }
 
-    fn io(&self, source: io::Error) -> BusError {
-        if is_gone(&source) {
-            BusError::PortGone {
-                path: self.path.clone(),
-                source,
-            }
-        } else {
-            BusError::Io {
-                path: self.path.clone(),
-                source,
-            }
-        }
-    }
-
-    fn write_error(&self, e: WriteError) -> BusError {
-        match e {
-            WriteError::Write(source) | WriteError::DiscardBuffer(source) => self.io(source),
-            WriteError::BufferTooSmall(b) => BusError::Io {
-                path: self.path.clone(),
-                source: io::Error::other(format!("instruction too large: {b:?}")),
-            },
-        }
-    }
-
-    fn classify_read(&mut self, id: ServoId, e: ReadError) -> Failure {
-        match e {
-            ReadError::Io(source) if source.kind() == io::ErrorKind::TimedOut => {
-                Failure::Transient(BusError::Timeout { id, attempts: 1 })
-            }
-            ReadError::Io(source) => Failure::Fatal(self.io(source)),
-            ReadError::InvalidMessage(m) => Failure::Transient(BusError::Corrupt {
-                id,
-                detail: format!("{m}"),
-                attempts: 1,
-            }),
-            ReadError::BufferFull(b) => Failure::Transient(BusError::Corrupt {
-                id,
-                detail: format!("{b}"),
-                attempts: 1,
-            }),
-            ReadError::MotorError(m) => {
-                let hardware = if m.alert() {
-                    self.hardware_error_once(id)
-                } else {
-                    None
-                };
-                Failure::Fatal(BusError::Status {
-                    id,
-                    error: ErrorNumber::from_number(m.error_number()),
-                    alert: m.alert(),
-                    hardware,
-                })
-            }
-        }
-    }
-
-    fn classify_transfer(&mut self, id: ServoId, e: TransferError) -> Failure {
-        match e {
-            TransferError::WriteError(w) => Failure::Fatal(self.write_error(w)),
-            TransferError::ReadError(r) => self.classify_read(id, r),
-        }
-    }
-
     /// Runs `op` up to 1 + retries times while it fails transiently. Closes an open read
     /// first: `dynamixel2` throws away what the port has received when it writes.
     fn with_retries<T>(
@@ -568,64 +238,6 @@ impl SerialBus {
         // Failing to discard only risks a stale byte, which the next exchange's checks catch.
         let _ = self.port.discard_input_buffer();
         self.rx.clear();
-    }
-
-    /// Ends the open read, if any: what did not answer is missed.
-    fn close_read(&mut self) {
-        if let Some(read) = self.read.as_mut() {
-            read.close();
-        }
-        self.read = None;
-    }
-
-    /// Moves what the port has received into the receiver and accounts for every whole
-    /// frame, waiting at most `wait` for the first byte.
-    fn receive(&mut self, wait: Duration) -> Result<(), BusError> {
-        // Millisecond resolution is serial2's; a wait under 1 ms polls once.
-        if self.port.set_read_timeout(wait).is_err() {
-            // Only on a handle that cannot take a timeout; reading then blocks no longer
-            // than the last timeout set, which is harmless.
-        }
-        let n = match self.port.read(&mut self.chunk) {
-            Ok(0) => {
-                return Err(self.io(io::Error::from(io::ErrorKind::UnexpectedEof)));
-            }
-            Ok(n) => n,
-            Err(e)
-                if e.kind() == io::ErrorKind::TimedOut || e.kind() == io::ErrorKind::WouldBlock =>
-            {
-                return Ok(())
-            }
-            Err(e) if e.kind() == io::ErrorKind::Interrupted => return Ok(()),
-            Err(e) => return Err(self.io(e)),
-        };
-        self.counters.bytes_read += n as u64;
-        let chunk = std::mem::take(&mut self.chunk);
-        let mut rest = chunk.get(..n).unwrap_or(&[]);
-        while !rest.is_empty() {
-            let taken = self.rx.push(rest);
-            rest = rest.get(taken..).unwrap_or(&[]);
-            self.drain_frames();
-            if taken == 0 {
-                // Full with no frame to take out: start afresh rather than spin.
-                self.rx.clear();
-                self.counters.bad_frames += 1;
-            }
-        }
-        self.chunk = chunk;
-        Ok(())
-    }
-
-    fn drain_frames(&mut self) {
-        while let Some(next) = self.rx.next_frame() {
-            if next.is_err() {
-                self.counters.bad_frames += 1;
-            }
-            // With no read open, nobody asked: stale bytes of a closed request.
-            if let Some(read) = self.read.as_mut() {
-                read.take(next.map(|f| f.status()));
-            }
-        }
     }
 }
 
