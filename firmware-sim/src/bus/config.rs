@@ -1,0 +1,151 @@
+//! What a virtual bus simulates, as the caller gives it: the servos (ID and model), the baud
+//! rate, wire timing, the faults and their seed, and the checks that a configuration can be
+//! built. It is plain data: nothing here starts a thread, opens a pty or reads a clock.
+
+use armature_core::dynamixel::control_table::{baud_code, Model, XM430_W350};
+use armature_core::dynamixel::{self as dxl, ServoId};
+
+use crate::fault::{Fault, FaultTarget};
+use crate::SimError;
+
+/// One servo on the bus.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ServoConfig {
+    /// Its ID at power-on.
+    pub id: ServoId,
+    /// Its model (one of core's `control_table::MODELS`).
+    pub model: &'static Model,
+}
+
+/// What to simulate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BusConfig {
+    /// The servos, each with its ID and model.
+    pub servos: Vec<ServoConfig>,
+    /// The bus's baud rate; every servo's Baud Rate (8) is set to match at power-on.
+    pub baud: u32,
+    /// Delay each response by its Return Delay Time plus its wire time at `baud`.
+    pub wire_timing: bool,
+    /// Faults to inject.
+    pub faults: Vec<Fault>,
+    /// Seed for the faults' random choices.
+    pub seed: u64,
+}
+
+impl Default for BusConfig {
+    /// One XM430-W350 with ID 1 at 1 Mbps, no wire timing, no faults.
+    fn default() -> Self {
+        BusConfig {
+            servos: vec![ServoConfig {
+                id: ServoId::FACTORY,
+                model: &XM430_W350,
+            }],
+            baud: 1_000_000,
+            wire_timing: false,
+            faults: Vec::new(),
+            seed: 0,
+        }
+    }
+}
+
+impl BusConfig {
+    /// Servos of one model with these IDs, at 1 Mbps, no wire timing, no faults.
+    pub fn new(ids: &[u8], model: &'static Model) -> Result<BusConfig, SimError> {
+        let servos = ids
+            .iter()
+            .map(|&n| {
+                ServoId::new(n)
+                    .filter(|id| !id.is_broadcast())
+                    .map(|id| ServoConfig { id, model })
+                    .ok_or(SimError::InvalidId(n))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(BusConfig {
+            servos,
+            ..BusConfig::default()
+        })
+    }
+
+    /// Adds a servo.
+    pub fn with_servo(mut self, id: ServoId, model: &'static Model) -> BusConfig {
+        self.servos.push(ServoConfig { id, model });
+        self
+    }
+
+    /// Sets the baud rate.
+    pub fn with_baud(mut self, baud: u32) -> BusConfig {
+        self.baud = baud;
+        self
+    }
+
+    /// Turns wire timing on or off.
+    pub fn with_wire_timing(mut self, on: bool) -> BusConfig {
+        self.wire_timing = on;
+        self
+    }
+
+    /// Adds a fault.
+    pub fn with_fault(mut self, fault: Fault) -> BusConfig {
+        self.faults.push(fault);
+        self
+    }
+
+    /// Sets the fault seed.
+    pub fn with_seed(mut self, seed: u64) -> BusConfig {
+        self.seed = seed;
+        self
+    }
+
+    /// Checks that the bus can be built: at least one servo, IDs valid and distinct, a baud
+    /// rate every model supports, faults aimed at servos that exist.
+    pub fn validate(&self) -> Result<(), SimError> {
+        self.checked_baud_code().map(|_| ())
+    }
+
+    /// Checks the configuration; returns the Baud Rate code of `baud`.
+    pub(super) fn checked_baud_code(&self) -> Result<u8, SimError> {
+        if self.servos.is_empty() {
+            return Err(SimError::NoServos);
+        }
+        let mut seen = [false; 256];
+        for s in &self.servos {
+            if s.id.is_broadcast() {
+                return Err(SimError::InvalidId(s.id.get()));
+            }
+            let slot = seen.get_mut(usize::from(s.id.get()));
+            match slot {
+                Some(true) => return Err(SimError::DuplicateId(s.id.get())),
+                Some(slot) => *slot = true,
+                None => return Err(SimError::InvalidId(s.id.get())),
+            }
+        }
+        let code = baud_code(self.baud);
+        for s in &self.servos {
+            let supported = code.is_some_and(|c| {
+                s.model
+                    .item(dxl::control_table::BAUD_RATE)
+                    .is_some_and(|item| item.in_range(i64::from(c), |_| None))
+            });
+            if !supported {
+                return Err(SimError::UnsupportedBaud {
+                    baud: self.baud,
+                    model: s.model.name,
+                });
+            }
+        }
+        for f in &self.faults {
+            if let FaultTarget::Servo(id) = f.target {
+                if !self.servos.iter().any(|s| s.id == id) {
+                    return Err(SimError::BadFault {
+                        spec: f.to_string(),
+                        reason: format!("there is no servo {id} on the bus"),
+                    });
+                }
+            }
+        }
+        code.ok_or(SimError::UnsupportedBaud {
+            baud: self.baud,
+            model: "bus",
+        })
+    }
+}

@@ -1,0 +1,214 @@
+//! The std side of the simulator: a set of virtual servos served on a pseudo-terminal. A
+//! thread reads what clients write to the pty, feeds core's incremental [`Receiver`],
+//! hands each instruction to the servo model's dispatcher and writes the replies back,
+//! after the wire time and faults the configuration asks for.
+//!
+//! The slave end of the pty stays open in the bus thread, so its `/dev/pts/N` path stays
+//! valid between clients and the master never sees a hang-up; it disappears when the bus
+//! stops.
+//!
+//! This module is the API ([`VirtualBus`]) and what it shares with the thread. The
+//! configuration is in `config`, the clocks in `clock`, the records kept in `log`, the
+//! thread in `server` and the faults it applies in `faults`; their public items are
+//! re-exported here, so `bus::BusConfig` and the rest keep their paths.
+//!
+//! [`Receiver`]: armature_core::dynamixel::Receiver
+
+mod clock;
+mod config;
+mod faults;
+mod log;
+mod server;
+
+pub use clock::{Clock, ManualClock, SystemClock};
+pub use config::{BusConfig, ServoConfig};
+pub use log::{FaultEvent, LoggedInstruction, HISTORY};
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use armature_core::dynamixel::control_table::{Address, Ticks};
+use armature_core::dynamixel::{Receiver, ServoId};
+use serialport::{SerialPort, TTYPort};
+
+use crate::servo::{Micros, Servo};
+use crate::SimError;
+use faults::FaultState;
+use log::History;
+use server::Server;
+
+/// Scratch space for read replies (a whole control table per servo for fast reads).
+const SCRATCH: usize = 16 * 1024;
+
+/// What the bus thread and the API share.
+struct Shared {
+    servos: Vec<Servo>,
+    goals: Vec<History<i32>>,
+    log: History<LoggedInstruction>,
+    faults: History<FaultEvent>,
+}
+
+/// Virtual servos on a pseudo-terminal, served until [`VirtualBus::stop`] or drop.
+pub struct VirtualBus {
+    path: PathBuf,
+    shared: Arc<Mutex<Shared>>,
+    clock: Arc<dyn Clock>,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl std::fmt::Debug for VirtualBus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("VirtualBus")
+            .field("path", &self.path)
+            .field("running", &self.thread.is_some())
+            .finish_non_exhaustive()
+    }
+}
+
+fn micros(d: Duration) -> Micros {
+    Micros(u64::try_from(d.as_micros()).unwrap_or(u64::MAX))
+}
+
+fn lock(shared: &Mutex<Shared>) -> MutexGuard<'_, Shared> {
+    // A poisoned lock only means a panic elsewhere; the data is still the best there is.
+    shared.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl VirtualBus {
+    /// Creates the servos and the pty, and starts serving, on real time.
+    pub fn start(config: BusConfig) -> Result<VirtualBus, SimError> {
+        VirtualBus::start_with_clock(config, Arc::new(SystemClock::new()))
+    }
+
+    /// Like [`VirtualBus::start`], with time (motion, log) from `clock`.
+    pub fn start_with_clock(
+        config: BusConfig,
+        clock: Arc<dyn Clock>,
+    ) -> Result<VirtualBus, SimError> {
+        let code = config.checked_baud_code()?;
+        let now = micros(clock.now());
+        let servos: Vec<Servo> = config
+            .servos
+            .iter()
+            .map(|s| Servo::new(s.model, s.id, code, now))
+            .collect();
+        let (master, slave) = TTYPort::pair()?;
+        let path = PathBuf::from(slave.name().ok_or(SimError::NoPtyPath)?);
+        let shared = Arc::new(Mutex::new(Shared {
+            goals: (0..servos.len()).map(|_| History::new()).collect(),
+            servos,
+            log: History::new(),
+            faults: History::new(),
+        }));
+        let stop = Arc::new(AtomicBool::new(false));
+        let mut server = Server {
+            master,
+            slave,
+            shared: Arc::clone(&shared),
+            clock: Arc::clone(&clock),
+            stop: Arc::clone(&stop),
+            baud: config.baud,
+            baud_code: code,
+            wire_timing: config.wire_timing,
+            faults: FaultState::new(&config),
+            rx: Box::new(Receiver::new()),
+            mirror: Vec::new(),
+            out: VecDeque::new(),
+            cursor: Instant::now(),
+            scratch: vec![0; SCRATCH],
+        };
+        server.start_faults();
+        let thread = std::thread::Builder::new()
+            .name("armature-sim-bus".into())
+            .spawn(move || server.run())?;
+        Ok(VirtualBus {
+            path,
+            shared,
+            clock,
+            stop,
+            thread: Some(thread),
+        })
+    }
+
+    /// The pty's path (`/dev/pts/N`): open it as a serial port at any baud rate.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The servos' IDs now (an ID write or factory reset changes them), in config order.
+    pub fn servo_ids(&self) -> Vec<ServoId> {
+        lock(&self.shared).servos.iter().map(Servo::id).collect()
+    }
+
+    fn now(&self) -> Micros {
+        micros(self.clock.now())
+    }
+
+    fn with_servo<T>(&self, id: ServoId, f: impl FnOnce(&mut Servo, usize) -> T) -> Option<T> {
+        let mut shared = lock(&self.shared);
+        let index = shared.servos.iter().position(|s| s.id() == id)?;
+        shared.servos.get_mut(index).map(|s| f(s, index))
+    }
+
+    /// A copy of the servo's control table, motion brought up to now.
+    pub fn control_table(&self, id: ServoId) -> Option<Vec<u8>> {
+        let now = self.now();
+        self.with_servo(id, |s, _| s.image(now).to_vec())
+    }
+
+    /// The value of the item at `address` (signed items sign-extended), up to now.
+    pub fn read_item(&self, id: ServoId, address: Address) -> Option<i64> {
+        let now = self.now();
+        self.with_servo(id, |s, _| s.item_value(now, address))
+            .flatten()
+    }
+
+    /// Every instruction frame received so far, in order (the most recent [`HISTORY`]).
+    pub fn log(&self) -> Vec<LoggedInstruction> {
+        lock(&self.shared).log.to_vec()
+    }
+
+    /// Every fault that has struck so far, in order: what the client should have seen
+    /// go wrong, whatever its timing.
+    pub fn fault_events(&self) -> Vec<FaultEvent> {
+        lock(&self.shared).faults.to_vec()
+    }
+
+    /// Every Goal Position the servo accepted, in order (write, action after reg write,
+    /// sync write, bulk write; the most recent [`HISTORY`]).
+    pub fn goal_positions(&self, id: ServoId) -> Vec<i32> {
+        let shared = lock(&self.shared);
+        shared
+            .servos
+            .iter()
+            .position(|s| s.id() == id)
+            .and_then(|i| shared.goals.get(i).map(History::to_vec))
+            .unwrap_or_default()
+    }
+
+    /// Puts the shaft where Present Position reads `position` (false if no such servo).
+    pub fn set_present_position(&self, id: ServoId, position: Ticks) -> bool {
+        let now = self.now();
+        self.with_servo(id, |s, _| s.set_present_position(now, position))
+            .is_some()
+    }
+
+    /// Stops serving; the pty's path disappears. Also done on drop.
+    pub fn stop(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+impl Drop for VirtualBus {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}

@@ -1,0 +1,290 @@
+//! The bus thread: reads what clients write to the pty, cuts it into frames with core's
+//! incremental receiver (holding a frame in progress rather than cutting it off when the
+//! pty hands it over in pieces), logs each instruction, and hands it to the servo model's
+//! dispatcher. What becomes of the replies on their way out (faults, wire time) is in
+//! `faults`; the API that starts and inspects the bus is the parent module's.
+
+use std::collections::VecDeque;
+use std::io::{ErrorKind, Read, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use armature_core::dynamixel::control_table::Ticks;
+use armature_core::dynamixel::{
+    self as dxl, FrameError, Instruction, InstructionPacket, Receiver, ServoId,
+};
+use serialport::{ClearBuffer, SerialPort, TTYPort};
+
+use super::faults::{strike_state_faults, FaultState};
+use super::{lock, micros, Clock, LoggedInstruction, Shared};
+use crate::servo::dispatch::{self, Reply, Sink};
+
+/// The receive buffer: the longest instruction frame the servos take.
+const RX_CAPACITY: usize = 4096;
+/// The longest the bus thread blocks before looking at its stop flag.
+const POLL: Duration = Duration::from_millis(10);
+/// Unread bytes in the pty above which nobody is reading: they are thrown away, as a UART
+/// overruns, rather than block the bus thread when the buffer fills.
+const STALE_INPUT: u32 = 2048;
+
+// The replies and frames below, and the thread's state, are open to the parent module,
+// which builds the thread, and to `faults`, which encodes and queues the replies.
+
+/// A reply made by the dispatcher, owned so it outlives the lock.
+pub(super) struct OwnedReply {
+    pub(super) id: ServoId,
+    pub(super) servo: usize,
+    pub(super) error: dxl::ErrorField,
+    pub(super) params: Vec<u8>,
+    pub(super) return_delay_us: u32,
+}
+
+#[derive(Default)]
+pub(super) struct Collect {
+    pub(super) replies: Vec<OwnedReply>,
+    pub(super) goals: Vec<(usize, Ticks)>,
+}
+
+impl Sink for Collect {
+    fn reply(&mut self, reply: Reply<'_>) {
+        self.replies.push(OwnedReply {
+            id: reply.id,
+            servo: reply.servo,
+            error: reply.error,
+            params: reply.params.to_vec(),
+            return_delay_us: reply.return_delay_us,
+        });
+    }
+
+    fn goal_accepted(&mut self, servo: usize, goal: Ticks) {
+        self.goals.push((servo, goal));
+    }
+}
+
+/// A frame waiting for its time on the wire.
+pub(super) struct Pending {
+    pub(super) due: Instant,
+    pub(super) bytes: Vec<u8>,
+}
+
+/// The bus thread's state.
+pub(super) struct Server {
+    pub(super) master: TTYPort,
+    pub(super) slave: TTYPort,
+    pub(super) shared: Arc<Mutex<Shared>>,
+    pub(super) clock: Arc<dyn Clock>,
+    pub(super) stop: Arc<AtomicBool>,
+    pub(super) baud: u32,
+    pub(super) baud_code: u8,
+    pub(super) wire_timing: bool,
+    pub(super) faults: FaultState,
+    pub(super) rx: Box<Receiver<RX_CAPACITY>>,
+    /// The bytes the receiver holds, mirrored: its CRC error says nothing of the bad
+    /// frame's ID, which a CRC-error status needs, so it is read from here.
+    pub(super) mirror: Vec<u8>,
+    pub(super) out: VecDeque<Pending>,
+    /// When the last queued reply finishes on the wire.
+    pub(super) cursor: Instant,
+    pub(super) scratch: Vec<u8>,
+}
+
+impl Server {
+    pub(super) fn run(mut self) {
+        let mut buf = [0u8; 1024];
+        let mut last_rx = Instant::now();
+        // Silence of this long ends a frame in progress when another frame is buffered behind
+        // it: a few bytes' time, and at least 20 ms, because a client's writes reach a pty in
+        // pieces with gaps a real wire never has (QEMU's UART under load pauses for
+        // milliseconds mid-frame). It stays under dynamixel2's 34 ms reply timeout, so a
+        // frame hidden behind a cut-off one is answered in time.
+        let idle =
+            Duration::from_micros((20 * 10 * 1_000_000 / u64::from(self.baud.max(1))).max(20_000));
+        // A frame in progress with nothing behind it is held, not cut off, at the limit: on a
+        // busy machine the kernel can hand one write to the master in two pieces more than
+        // 20 ms apart, and cutting it then loses a good frame. It is cut off when the next
+        // bytes begin with a header (the client has moved on to a new frame).
+        let mut held = false;
+        while !self.stop.load(Ordering::SeqCst) {
+            let now = Instant::now();
+            while self.out.front().is_some_and(|p| p.due <= now) {
+                if let Some(p) = self.out.pop_front() {
+                    self.send(&p.bytes);
+                }
+            }
+            let mut wait = POLL;
+            if let Some(p) = self.out.front() {
+                wait = wait.min(p.due.saturating_duration_since(now));
+            }
+            if self.rx.buffered() > 0 && !held {
+                wait = wait.min((last_rx + idle).saturating_duration_since(now));
+            }
+            let _ = self.master.set_timeout(wait);
+            match self.master.read(&mut buf) {
+                Ok(n) if n > 0 => {
+                    last_rx = Instant::now();
+                    let bytes = buf.get(..n).unwrap_or(&[]);
+                    if held && bytes.starts_with(&dxl::HEADER) {
+                        self.rx.line_idle();
+                        self.process();
+                    }
+                    held = false;
+                    self.feed(bytes);
+                }
+                Ok(_) => {}
+                Err(e) if e.kind() == ErrorKind::TimedOut || e.kind() == ErrorKind::Interrupted => {
+                }
+                // Nothing sensible to do about other errors but not spin on them.
+                Err(_) => std::thread::sleep(Duration::from_millis(1)),
+            }
+            if self.rx.buffered() > 0 && !held && last_rx.elapsed() >= idle {
+                if self.frame_behind_first() {
+                    self.rx.line_idle();
+                    self.process();
+                } else {
+                    held = true;
+                }
+            }
+        }
+    }
+
+    /// Whether a whole header follows the start of the frame in progress. After
+    /// [`Server::process`] the mirror holds exactly the receiver's unconsumed bytes.
+    fn frame_behind_first(&self) -> bool {
+        self.mirror
+            .get(1..)
+            .is_some_and(|rest| rest.windows(dxl::HEADER.len()).any(|w| w == dxl::HEADER))
+    }
+
+    /// Writes a frame to the clients, throwing away what nobody has read.
+    fn send(&mut self, bytes: &[u8]) {
+        if self.slave.bytes_to_read().is_ok_and(|n| n > STALE_INPUT) {
+            let _ = self.slave.clear(ClearBuffer::Input);
+        }
+        let _ = self.master.set_timeout(Duration::from_millis(50));
+        let _ = self.master.write_all(bytes);
+    }
+
+    fn feed(&mut self, mut bytes: &[u8]) {
+        while !bytes.is_empty() {
+            let n = self.rx.push(bytes);
+            let (taken, rest) = bytes.split_at(n.min(bytes.len()));
+            self.mirror.extend_from_slice(taken);
+            bytes = rest;
+            self.process();
+            if n == 0 && self.rx.buffered() >= RX_CAPACITY {
+                // Cannot happen with core's receiver (it drops what cannot be a frame),
+                // but a full buffer must never stall the bus.
+                self.rx.clear();
+                self.mirror.clear();
+            }
+        }
+    }
+
+    fn process(&mut self) {
+        loop {
+            let item = match self.rx.next_frame() {
+                None => break,
+                Some(Ok(frame)) => Ok((frame.id, frame.instruction, frame.body.to_vec())),
+                Some(Err(e)) => Err(e),
+            };
+            match item {
+                Ok((id, code, body)) => self.frame(id, code, &body),
+                Err(FrameError::BadCrc { .. }) => {
+                    // The receiver has skipped the bad frame's first byte.
+                    let start = self
+                        .mirror
+                        .len()
+                        .saturating_sub(self.rx.buffered())
+                        .saturating_sub(1);
+                    let id = self.mirror.get(start + 4).copied();
+                    let code = self.mirror.get(start + 7).copied();
+                    if let (Some(id), Some(code)) = (id, code) {
+                        self.bad_crc(id, code);
+                    }
+                }
+                // Garbage, cut-off and oversized frames get no answer on a real bus either.
+                Err(_) => {}
+            }
+        }
+        let keep = self.rx.buffered().min(self.mirror.len());
+        let drop = self.mirror.len() - keep;
+        self.mirror.drain(..drop);
+    }
+
+    fn bad_crc(&mut self, id: u8, code: u8) {
+        let mut sink = Collect::default();
+        {
+            let mut shared = lock(&self.shared);
+            dispatch::Bus {
+                servos: &mut shared.servos,
+                baud_code: self.baud_code,
+            }
+            .bad_crc(id, code, &mut sink);
+        }
+        self.emit(sink);
+    }
+
+    fn frame(&mut self, id: ServoId, code: u8, body: &[u8]) {
+        let now = micros(self.clock.now());
+        let Some(instruction) = Instruction::from_code(code) else {
+            let mut sink = Collect::default();
+            {
+                let mut shared = lock(&self.shared);
+                dispatch::Bus {
+                    servos: &mut shared.servos,
+                    baud_code: self.baud_code,
+                }
+                .unknown_instruction(id, &mut sink);
+            }
+            self.emit(sink);
+            return;
+        };
+        // A status from some other device on the line is none of the servos' business.
+        if instruction == Instruction::Status {
+            return;
+        }
+        let packet = InstructionPacket {
+            id,
+            instruction,
+            params: body,
+        };
+        let mut sink = Collect::default();
+        {
+            let mut guard = lock(&self.shared);
+            let shared = &mut *guard;
+            shared.log.push(LoggedInstruction {
+                at: Duration::from_micros(now.0),
+                instruction,
+                id,
+                params: body.to_vec(),
+            });
+            let involved: Vec<usize> = (0..shared.servos.len())
+                .filter(|&i| {
+                    shared
+                        .servos
+                        .get(i)
+                        .is_some_and(|s| s.is_online() && dispatch::involves(&packet, s))
+                })
+                .collect();
+            for &i in &involved {
+                if let Some(c) = self.faults.received.get_mut(i) {
+                    *c = c.saturating_add(1);
+                }
+            }
+            dispatch::Bus {
+                servos: &mut shared.servos,
+                baud_code: self.baud_code,
+            }
+            .instruction(&packet, now, &mut self.scratch, &mut sink);
+            for &(i, goal) in &sink.goals {
+                if let Some(g) = shared.goals.get_mut(i) {
+                    g.push(goal.0);
+                }
+            }
+            let events = strike_state_faults(&mut self.faults, &mut shared.servos, &involved, now);
+            shared.faults.extend(events);
+        }
+        self.emit(sink);
+    }
+}
