@@ -4,7 +4,7 @@
 //! [`App::tick`] advances time; both are pure, so tests drive them directly.
 //!
 //! Which key means which action is [`super::input`]'s; the text the viewer shows
-//! (controller members, the selected joint's poses, the stream) is made in [`panes`], as
+//! (controller members, the selected joint's poses, the stream) is made in `panes`, as
 //! plain lines, so it can be checked without drawing. Both are re-exported here, so their
 //! items keep their paths under `view::app`.
 
