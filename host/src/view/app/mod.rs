@@ -53,13 +53,14 @@ pub enum PaneLayout {
 
 /// Why the viewer could not start.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum AppError {
     /// The rig has no clip for the clip-driven state.
     #[error("the rig '{0}' has no clips; the viewer's clip controller state needs at least one")]
     NoClips(String),
     /// The scene refused the rig.
-    #[error("cannot set up the scene: {0}")]
-    Scene(String),
+    #[error("cannot set up the scene")]
+    Scene(#[from] armature_core::scene::SceneError),
 }
 
 /// Streaming the edited state's joint angles to the servos, through core's goal stage:
@@ -158,8 +159,7 @@ impl<'r> App<'r> {
         if rig.clips.count() == 0 {
             return Err(AppError::NoClips(rig.name.clone()));
         }
-        let scene = LabScene::new(&rig.pool, &rig.clips, ClipIndex(0), InterpolationMode::Step)
-            .map_err(|e| AppError::Scene(e.to_string()))?;
+        let scene = LabScene::new(&rig.pool, &rig.clips, ClipIndex(0), InterpolationMode::Step)?;
         let pose_points = all_pose_points(rig);
         let camera = view.camera();
         let mut app = App {
