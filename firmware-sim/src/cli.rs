@@ -1,6 +1,10 @@
 //! The command-line options of the simulator, as a clap `Args` struct so the host's
 //! `armature sim` can offer the same options by flattening it, and their translation into
 //! a [`BusConfig`].
+//!
+//! IDs are checked as clap parses them, in one set of words for every number outside
+//! 0..=252 however it is written (253, 256, -1, twenty digits), and the host's `scan --ids`
+//! uses the same words through [`parse_id`].
 
 use armature_core::dynamixel::control_table::{Model, MODELS};
 use armature_core::dynamixel::ServoId;
@@ -13,7 +17,13 @@ use crate::SimError;
 #[derive(clap::Args, Clone, Debug, PartialEq, Eq)]
 pub struct SimArgs {
     /// Servo IDs, comma-separated (default 1 when no --servo is given).
-    #[arg(long, value_delimiter = ',', value_name = "ID,...")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "ID,...",
+        allow_negative_numbers = true,
+        value_parser = id_arg
+    )]
     pub ids: Vec<u8>,
 
     /// Model of the servos given with --ids: XL430-W250, XM430-W350 or XL330-M288.
@@ -21,7 +31,7 @@ pub struct SimArgs {
     pub model: String,
 
     /// One more servo with its own model, e.g. 3:XL330-M288 (repeatable).
-    #[arg(long = "servo", value_name = "ID:MODEL")]
+    #[arg(long = "servo", value_name = "ID:MODEL", value_parser = servo_arg)]
     pub servos: Vec<String>,
 
     /// Baud rate of the bus; the servos' Baud Rate item is set to match.
@@ -47,6 +57,58 @@ pub struct SimArgs {
     /// Delay responses by Return Delay Time plus their wire time at --baud.
     #[arg(long)]
     pub wire_timing: bool,
+}
+
+/// A whole number as typed, with a sign and any number of digits (saturating at the ends of
+/// `i128`), so that "-1" and "99999999999999999999" can be answered with the option's range
+/// rather than with the limits of the integer type behind it. `None` when it is not one.
+pub fn whole_number(text: &str) -> Option<i128> {
+    let t = text.trim();
+    let digits = t.strip_prefix(['+', '-']).unwrap_or(t);
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    Some(t.parse().unwrap_or(if t.starts_with('-') {
+        i128::MIN
+    } else {
+        i128::MAX
+    }))
+}
+
+/// One servo's ID as typed: 0..=252. The message names the number as written.
+pub fn parse_id(text: &str) -> Result<ServoId, String> {
+    let t = text.trim();
+    let Some(n) = whole_number(t) else {
+        return Err(format!("'{t}' is not an ID (give a number, 0..=252)"));
+    };
+    u8::try_from(n)
+        .ok()
+        .and_then(ServoId::new)
+        .filter(|id| !id.is_broadcast())
+        .ok_or_else(|| {
+            let why = if n == i128::from(ServoId::BROADCAST.get()) {
+                ": 254 is the broadcast ID, not a servo"
+            } else {
+                ""
+            };
+            format!("ID {t} is out of range (0..={}){why}", ServoId::MAX)
+        })
+}
+
+fn id_arg(text: &str) -> Result<u8, String> {
+    parse_id(text).map(ServoId::get)
+}
+
+/// `--servo ID:MODEL`, checked as clap parses it.
+fn servo_spec(spec: &str) -> Result<(ServoId, &'static Model), String> {
+    let (id, name) = spec
+        .split_once(':')
+        .ok_or_else(|| "not ID:MODEL, e.g. 3:XL330-M288".to_string())?;
+    Ok((parse_id(id)?, model_named(name).map_err(|e| e.to_string())?))
+}
+
+fn servo_arg(spec: &str) -> Result<String, String> {
+    servo_spec(spec).map(|_| spec.to_string())
 }
 
 fn model_named(name: &str) -> Result<&'static Model, SimError> {
@@ -81,17 +143,9 @@ impl SimArgs {
             })
             .collect::<Result<Vec<_>, SimError>>()?;
         for spec in &self.servos {
-            let (id, name) = spec
-                .split_once(':')
-                .ok_or_else(|| SimError::BadServoSpec(spec.clone()))?;
-            let n: u8 = id
-                .trim()
-                .parse()
-                .map_err(|_| SimError::BadServoSpec(spec.clone()))?;
-            servos.push(ServoConfig {
-                id: servo_id(n)?,
-                model: model_named(name)?,
-            });
+            // Clap has checked it; options built in code get the general words.
+            let (id, model) = servo_spec(spec).map_err(|_| SimError::BadServoSpec(spec.clone()))?;
+            servos.push(ServoConfig { id, model });
         }
         let mut faults = Vec::new();
         for list in &self.faults {
@@ -180,8 +234,42 @@ mod tests {
             &["--baud", "250000"],
             &["--model", "XL330-M288", "--baud", "4500000"],
             &["--faults", "drop@2"],
+            &["--ids", "1,,2"],
+            &["--ids", "-1"],
         ] {
             assert!(config(args).is_err(), "{args:?}");
         }
+    }
+
+    #[test]
+    fn every_id_out_of_range_is_answered_in_the_same_words() {
+        for (args, words) in [
+            (&["--ids", "253"][..], "ID 253 is out of range (0..=252)"),
+            (&["--ids=256"], "ID 256 is out of range (0..=252)"),
+            (&["--ids", "1,-1"], "ID -1 is out of range (0..=252)"),
+            (
+                &["--ids", "99999999999999999999999"],
+                "ID 99999999999999999999999 is out of range (0..=252)",
+            ),
+            (&["--ids", "254"], "254 is the broadcast ID"),
+            (
+                &["--servo", "300:XL330-M288"],
+                "ID 300 is out of range (0..=252)",
+            ),
+            (&["--servo", "x:XL330-M288"], "'x' is not an ID"),
+            (&["--servo", "3"], "not ID:MODEL"),
+            (&["--servo", "3:nope"], "unknown servo model"),
+            (&["--ids", "1,,2"], "'' is not an ID"),
+        ] {
+            let e = config(args).unwrap_err().to_string();
+            assert!(e.contains(words), "{args:?}: {e}");
+        }
+        assert_eq!(whole_number(" +7 "), Some(7));
+        assert_eq!(
+            whole_number("-99999999999999999999999999999999999999999"),
+            Some(i128::MIN)
+        );
+        assert_eq!(whole_number("1e3"), None);
+        assert_eq!(whole_number("-"), None);
     }
 }
