@@ -54,9 +54,12 @@ impl Failure {
     fn open(error: OpenError) -> Failure {
         let input = matches!(
             &error,
-            OpenError::Bus(BusError::UnsupportedBaud { .. } | BusError::NotASerialPort { .. })
-        ) || matches!(&error, OpenError::Bus(BusError::Open { source, .. })
-            if source.kind() == std::io::ErrorKind::NotFound);
+            OpenError::Bus(
+                BusError::UnsupportedBaud { .. }
+                    | BusError::NotASerialPort { .. }
+                    | BusError::NoSuchPort { .. }
+            )
+        );
         if input {
             Failure::input(error)
         } else {

@@ -34,6 +34,12 @@ pub enum BusError {
         /// What it is instead.
         what: &'static str,
     },
+    /// Nothing is at the path.
+    #[error("there is no serial port {} (is the adapter plugged in? `armature ports` lists the ports there are)", path.display())]
+    NoSuchPort {
+        /// The path.
+        path: PathBuf,
+    },
     /// The port could not be opened.
     #[error("cannot open {}", path.display())]
     Open {

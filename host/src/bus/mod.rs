@@ -98,6 +98,10 @@ impl SerialBus {
                     path: path.to_path_buf(),
                     what: "a device without serial line settings",
                 }
+            } else if source.kind() == io::ErrorKind::NotFound {
+                BusError::NoSuchPort {
+                    path: path.to_path_buf(),
+                }
             } else {
                 BusError::Open {
                     path: path.to_path_buf(),
@@ -263,6 +267,18 @@ impl ServoBus for SerialBus {
             *d = b;
         }
         Ok(())
+    }
+
+    /// The alert bit is why Hardware Error Status gets read: here it is the answer's
+    /// context, not a failure of the read (which [`ServoBus::read`] would make it).
+    fn hardware_error(&mut self, id: ServoId) -> Result<HardwareErrorStatus, BusError> {
+        let (bytes, _alert) = self.with_retries(id, |s| {
+            s.counters.bytes_written += 14;
+            s.bus
+                .read(id.get(), ct::HARDWARE_ERROR_STATUS.0, 1)
+                .map(|r| (r.data.to_vec(), r.alert))
+        })?;
+        Ok(HardwareErrorStatus(bytes.first().copied().unwrap_or(0)))
     }
 
     fn write(&mut self, id: ServoId, address: Address, data: &[u8]) -> Result<(), BusError> {
