@@ -121,6 +121,10 @@ pub enum PoseError {
     /// The time is not usable.
     #[error("clip time {} s is out of range (give seconds within ±{})", crate::rig::number(*.0), crate::cli::MAX_TIME_S)]
     BadTime(f64),
+    /// Forward kinematics left single precision: a joint's object-space pose is infinite or
+    /// NaN, which would print as `inf` or `null` and draw nowhere.
+    #[error("joint '{0}': its object-space position overflows (the translations and scales along its chain multiply past 3.4e38); make them smaller")]
+    Overflow(String),
     /// The clip controller refused (cannot happen for a checked time).
     #[error("clip controller")]
     Clip(#[from] armature_core::clip::ClipError),
@@ -194,6 +198,19 @@ pub fn compute(
         }
     };
     state.update(&rig.pool, how)?;
+    let overflowed = state
+        .object()
+        .spatial_poses
+        .iter()
+        .position(|p| !p.transform.m.iter().all(|v| v.is_finite()));
+    if let Some(i) = overflowed {
+        let name = rig
+            .hierarchy
+            .nodes()
+            .get(i)
+            .map_or_else(|| i.to_string(), |n| n.name.as_str().to_string());
+        return Err(PoseError::Overflow(name));
+    }
     let unit = rig.angle_unit;
     let angles = |v: [f32; 3]| v.map(|d| unit.from_degrees(decimal(d)));
     let trs = |p: &SpatialPose| Trs {
@@ -241,8 +258,18 @@ pub fn compute(
     ))
 }
 
+/// A column of the table: three decimals, or scientific notation from 1e5 on, so that a
+/// translation of 3e38 takes 8 characters rather than 43.
+fn cell(v: f64) -> String {
+    if v.abs() < 1e5 {
+        format!("{v:>8.3}")
+    } else {
+        format!("{v:>8.1e}")
+    }
+}
+
 fn v3(v: &[f64; 3]) -> String {
-    format!("{:>8.3} {:>8.3} {:>8.3}", v[0], v[1], v[2])
+    format!("{} {} {}", cell(v[0]), cell(v[1]), cell(v[2]))
 }
 
 /// The report as a readable table.
@@ -294,11 +321,11 @@ pub fn table(report: &PoseReport) -> String {
         for s in &report.servos {
             let _ = writeln!(
                 out,
-                "{:>4}  {:<16} {:<9} {:>10.3}  {:>10}",
+                "{:>4}  {:<16} {:<9} {:>10}  {:>10}",
                 s.id,
                 s.joint,
                 s.channel,
-                s.angle,
+                cell(s.angle),
                 s.goal_ticks.map_or("-".to_string(), |t| t.to_string())
             );
         }
@@ -310,6 +337,14 @@ pub fn table(report: &PoseReport) -> String {
 mod tests {
     use super::*;
     use std::path::Path;
+
+    #[test]
+    fn huge_numbers_print_in_scientific_notation() {
+        assert_eq!(cell(0.012), "   0.012");
+        assert_eq!(cell(-99_999.0), "-99999.000");
+        assert_eq!(cell(3e38), "  3.0e38");
+        assert_eq!(cell(-1e5), "  -1.0e5");
+    }
 
     #[test]
     fn a_goal_that_cannot_be_computed_is_null_not_zero() {

@@ -389,8 +389,29 @@ fn render(a: cli::RenderArgs) -> Result<u8, Failure> {
     let format = cli::picture_format(&a.out).map_err(input)?;
     let rig = load_rig(&a.rig)?;
     let choice = pose_choice(&rig, &a.which)?;
-    armature::render::render(&rig, &choice, a.view, a.names, &a.out, format)
-        .map_err(Failure::run)?;
+    armature::render::render(&rig, &choice, a.view, a.names, &a.out, format).map_err(|e| {
+        use armature::render::RenderError;
+        use std::io::ErrorKind as K;
+        // A pose the rig cannot give, or an --out nobody can write to, is bad input; a
+        // disk that fills up while writing is a failure.
+        let input = match &e {
+            RenderError::Pose(_) => true,
+            RenderError::Write { source, .. } => matches!(
+                source.kind(),
+                K::NotFound
+                    | K::PermissionDenied
+                    | K::IsADirectory
+                    | K::NotADirectory
+                    | K::ReadOnlyFilesystem
+            ),
+            _ => false,
+        };
+        if input {
+            Failure::input(e)
+        } else {
+            Failure::run(e)
+        }
+    })?;
     out(&format!("wrote {}\n", a.out.display()))?;
     Ok(0)
 }
