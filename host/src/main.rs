@@ -73,7 +73,11 @@ fn out(text: &str) -> Result<(), Failure> {
     let mut o = std::io::stdout().lock();
     o.write_all(text.as_bytes())
         .and_then(|()| o.flush())
-        .map_err(|e| Failure::run(anyhow::Error::new(e).context("cannot write to standard output")))
+        .map_err(stdout_failed)
+}
+
+fn stdout_failed(e: std::io::Error) -> Failure {
+    Failure::run(anyhow::Error::new(e).context("cannot write to standard output"))
 }
 
 /// A line on standard error; a closed stderr is ignored (there is nowhere left to say it).
@@ -82,7 +86,10 @@ fn note(text: &str) {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return usage(&e),
+    };
     let result = match cli.command {
         Command::Play(a) => play(a),
         Command::Pose(a) => pose(a),
@@ -102,12 +109,50 @@ fn main() -> ExitCode {
     }
 }
 
+/// What clap has to say instead of running a command: help and the version (exit 0, or 1
+/// when standard output cannot take them), or a usage error (exit 2).
+fn usage(e: &clap::Error) -> ExitCode {
+    let printed = e.print().and_then(|()| std::io::stdout().flush());
+    match printed {
+        Err(err) if !e.use_stderr() => {
+            let f = stdout_failed(err);
+            note(&format!("error: {}", f.message));
+            ExitCode::from(f.code)
+        }
+        _ => ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(EXIT_INPUT)),
+    }
+}
+
 fn load_rig(path: &Path) -> Result<Rig, Failure> {
     Rig::load(path).map_err(Failure::input)
 }
 
 fn input(e: ArgError) -> Failure {
     Failure::input(e)
+}
+
+/// Refuses a rig without servos for a command that drives them: bad input, found before
+/// any port is opened.
+fn need_servos(rig: &Rig, path: &Path) -> Result<(), Failure> {
+    if rig.servo_map.is_empty() {
+        return Err(Failure::input(anyhow::anyhow!(
+            "{}: the rig has no servos to drive (add [[servos]] to it)",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The clip called `name`, or a message listing the ones there are.
+fn clip_named(rig: &Rig, name: &str) -> Result<armature_core::clip::ClipIndex, Failure> {
+    rig.clip_index(name).ok_or_else(|| {
+        let names = rig.clip_names();
+        Failure::input(if names.is_empty() {
+            anyhow::anyhow!("unknown clip '{name}' (the rig has no clips)")
+        } else {
+            anyhow::anyhow!("unknown clip '{name}' (the rig has: {})", names.join(", "))
+        })
+    })
 }
 
 /// The exit policy, kept armed from torque on until it has run: dropping it (an early
@@ -151,19 +196,9 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
         cli::check_baud(b).map_err(input)?;
     }
     let rig = load_rig(&a.rig)?;
-    if rig.servo_map.is_empty() {
-        return Err(Failure::input(anyhow::anyhow!(
-            "{}: the rig has no servos to stream to",
-            a.rig.display()
-        )));
-    }
+    need_servos(&rig, &a.rig)?;
     let clip = match &a.clip {
-        Some(name) => rig.clip_index(name).ok_or_else(|| {
-            Failure::input(anyhow::anyhow!(
-                "unknown clip '{name}' (the rig has: {})",
-                rig.clip_names().join(", ")
-            ))
-        })?,
+        Some(name) => clip_named(&rig, name)?,
         None if rig.clips.is_empty() => {
             return Err(Failure::input(anyhow::anyhow!(
                 "{}: the rig has no clips",
@@ -296,12 +331,7 @@ fn pose_choice(rig: &Rig, which: &cli::PoseSelect) -> Result<PoseChoice, Failure
         (Some(k), _, _) => PoseChoice::Key(inspect::resolve_key(rig, k).map_err(Failure::input)?),
         (None, Some(c), Some(t)) => {
             let time_s = cli::check_time(t).map_err(input)?;
-            if rig.clip_index(c).is_none() {
-                return Err(Failure::input(anyhow::anyhow!(
-                    "unknown clip '{c}' (the rig has: {})",
-                    rig.clip_names().join(", ")
-                )));
-            }
+            clip_named(rig, c)?;
             PoseChoice::Clip {
                 name: c.clone(),
                 time_s: f64::from(time_s),
@@ -331,7 +361,12 @@ fn view(a: cli::ViewArgs) -> Result<u8, Failure> {
         cli::check_baud(b).map_err(input)?;
     }
     let rig = load_rig(&a.rig)?;
-    // The terminal before the servos: a viewer that cannot draw must not enable torque.
+    // The rig and the terminal before the servos: a viewer that cannot run must not enable
+    // torque.
+    view::App::new(&rig, a.view).map_err(Failure::input)?;
+    if a.port.is_some() || a.sim {
+        need_servos(&rig, &a.rig)?;
+    }
     view::check_terminal().map_err(Failure::input)?;
     let stop = Stop::on_signals()
         .map_err(|e| Failure::run(anyhow::Error::new(e).context("cannot handle signals")))?;
@@ -344,12 +379,6 @@ fn view(a: cli::ViewArgs) -> Result<u8, Failure> {
     let end = if a.port.is_none() && !a.sim {
         view::run_view(&rig, opts).map_err(Failure::run)?
     } else {
-        if rig.servo_map.is_empty() {
-            return Err(Failure::input(anyhow::anyhow!(
-                "{}: the rig has no servos to stream to",
-                a.rig.display()
-            )));
-        }
         let baud = a.baud.unwrap_or(rig.baud);
         let (mut bus, virt) =
             virtual_bus::open(&rig, a.port.as_deref(), baud).map_err(Failure::open)?;
@@ -491,6 +520,7 @@ fn torque(a: cli::TorqueArgs) -> Result<u8, Failure> {
         cli::check_baud(b).map_err(input)?;
     }
     let rig = load_rig(&a.rig)?;
+    need_servos(&rig, &a.rig)?;
     let baud = a.baud.unwrap_or(rig.baud);
     let port = if a.sim { None } else { a.port.as_deref() };
     if port.is_none() && !a.sim {
