@@ -65,17 +65,6 @@ pub fn check_duration(d: f64) -> Result<f64, ArgError> {
     }
 }
 
-/// `--loops`: 1 to [`MAX_LOOPS`].
-pub fn check_loops(n: u32) -> Result<u32, ArgError> {
-    if (1..=MAX_LOOPS).contains(&n) {
-        Ok(n)
-    } else {
-        Err(bad(format!(
-            "--loops {n} is out of range: give 1 to {MAX_LOOPS} passes"
-        )))
-    }
-}
-
 /// `--time` of `pose` and `render`: finite, within ±[`MAX_TIME_S`].
 pub fn check_time(t: f64) -> Result<f32, ArgError> {
     if t.is_finite() && t.abs() <= MAX_TIME_S {
@@ -89,38 +78,76 @@ pub fn check_time(t: f64) -> Result<f32, ArgError> {
     }
 }
 
+/// A whole-number option as clap parses it: any sign and any number of digits reach the
+/// range check, so "-1" and "99999999999999999999" are answered with the option's range,
+/// not with clap's "unexpected argument" or the limits of `u32`.
+fn whole_in(text: &str, range: std::ops::RangeInclusive<u32>, unit: &str) -> Result<u32, String> {
+    let n = armature_sim::cli::whole_number(text).ok_or_else(|| {
+        format!(
+            "not a whole number; give {} to {} {unit}",
+            range.start(),
+            range.end()
+        )
+    })?;
+    u32::try_from(n)
+        .ok()
+        .filter(|n| range.contains(n))
+        .ok_or_else(|| {
+            format!(
+                "out of range; give {} to {} {unit}",
+                range.start(),
+                range.end()
+            )
+        })
+}
+
+/// `--loops`: 1 to [`MAX_LOOPS`].
+pub fn loops_arg(text: &str) -> Result<u32, String> {
+    whole_in(text, 1..=MAX_LOOPS, "passes")
+}
+
+/// `--read-every`: any count of frames, 0 for never.
+pub fn read_every_arg(text: &str) -> Result<u32, String> {
+    whole_in(text, 0..=u32::MAX, "frames (0: never)")
+}
+
+/// `--max-missed-reads`: at least 1.
+pub fn missed_reads_arg(text: &str) -> Result<u32, String> {
+    whole_in(text, 1..=u32::MAX, "reads")
+}
+
 /// `--baud`: one of the rates X-series servos use.
-pub fn check_baud(baud: u32) -> Result<u32, ArgError> {
-    if ct::baud_code(baud).is_some() {
-        return Ok(baud);
-    }
+pub fn baud_arg(text: &str) -> Result<u32, String> {
     let rates: Vec<String> = (0..=7u8)
         .filter_map(ct::baud_rate)
         .map(|r| r.to_string())
         .collect();
-    Err(bad(format!(
-        "--baud {baud} is not a rate Dynamixel X-series servos use (one of {})",
-        rates.join(", ")
-    )))
+    armature_sim::cli::whole_number(text)
+        .and_then(|n| u32::try_from(n).ok())
+        .filter(|&b| ct::baud_code(b).is_some())
+        .ok_or_else(|| {
+            format!(
+                "not a rate Dynamixel X-series servos use; give one of {}",
+                rates.join(", ")
+            )
+        })
 }
 
 fn one_id(text: &str, whole: &str) -> Result<u8, ArgError> {
-    let t = text.trim();
-    if t.is_empty() {
+    if text.trim().is_empty() {
         return Err(bad(format!(
             "--ids {whole}: an empty item (two commas, or a dash with no number)"
         )));
     }
-    match t.parse::<u64>() {
-        Ok(v) if v <= u64::from(ServoId::MAX) => Ok(v as u8),
-        Ok(v) => Err(bad(format!(
-            "--ids {whole}: ID {v} is out of range (0..={}; 254 is the broadcast ID, not a servo)",
-            ServoId::MAX
-        ))),
-        Err(_) => Err(bad(format!(
-            "--ids {whole}: '{t}' is not an ID (give numbers, ranges A-B, separated by commas)"
-        ))),
+    if armature_sim::cli::whole_number(text).is_none() {
+        return Err(bad(format!(
+            "--ids {whole}: '{}' is not an ID (give numbers, ranges A-B, separated by commas)",
+            text.trim()
+        )));
     }
+    armature_sim::cli::parse_id(text)
+        .map(ServoId::get)
+        .map_err(|e| bad(format!("--ids {whole}: {e}")))
 }
 
 /// `--ids`: a list of IDs and ranges ("1,2,5", "0-252", "1-3,7"), each ID one servo's
@@ -263,7 +290,7 @@ pub struct BusArgs {
     #[arg(long, value_name = "PATH")]
     pub port: Option<PathBuf>,
     /// Bus rate in bits per second (default: the rig's, else 1000000).
-    #[arg(long, value_name = "BPS")]
+    #[arg(long, value_name = "BPS", allow_negative_numbers = true, value_parser = baud_arg)]
     pub baud: Option<u32>,
 }
 
@@ -312,8 +339,8 @@ pub struct PlayArgs {
         allow_negative_numbers = true
     )]
     pub duration: Option<f64>,
-    /// Passes through the clip (default 1).
-    #[arg(long, value_name = "N")]
+    /// Passes through the clip (default 1), at most 1000000.
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = loops_arg)]
     pub loops: Option<u32>,
     /// How the pose between keyframes is made.
     #[arg(long, value_enum, default_value = "lerp")]
@@ -325,10 +352,22 @@ pub struct PlayArgs {
     #[arg(long, value_name = "FILE.csv")]
     pub log: Option<PathBuf>,
     /// Read present positions every N frames for the tracking error (0: never).
-    #[arg(long, default_value_t = 10, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 10,
+        value_name = "N",
+        allow_negative_numbers = true,
+        value_parser = read_every_arg
+    )]
     pub read_every: u32,
     /// Stop after this many failed reads of one servo in a row.
-    #[arg(long, default_value_t = 10, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(
+        long,
+        default_value_t = 10,
+        value_name = "N",
+        allow_negative_numbers = true,
+        value_parser = missed_reads_arg
+    )]
     pub max_missed_reads: u32,
     /// Refuse to start (exit 1) when a servo stands outside its joint limits, instead of
     /// easing it in.
@@ -384,7 +423,7 @@ pub struct ViewArgs {
     #[arg(long)]
     pub sim: bool,
     /// Bus rate in bits per second (default: the rig's).
-    #[arg(long, value_name = "BPS")]
+    #[arg(long, value_name = "BPS", allow_negative_numbers = true, value_parser = baud_arg)]
     pub baud: Option<u32>,
     /// The view to start with.
     #[arg(long, value_enum, default_value = "front")]
@@ -433,10 +472,21 @@ pub struct ScanArgs {
     #[arg(long)]
     pub sim: bool,
     /// Bus rate in bits per second.
-    #[arg(long, default_value_t = 1_000_000, value_name = "BPS")]
+    #[arg(
+        long,
+        default_value_t = 1_000_000,
+        value_name = "BPS",
+        allow_negative_numbers = true,
+        value_parser = baud_arg
+    )]
     pub baud: u32,
     /// IDs to ping: a range "A-B" or a list "1,2,5", within 0..=252.
-    #[arg(long, default_value = "0-252", value_name = "IDS")]
+    #[arg(
+        long,
+        default_value = "0-252",
+        value_name = "IDS",
+        allow_negative_numbers = true
+    )]
     pub ids: String,
 }
 
@@ -469,7 +519,7 @@ pub struct TorqueArgs {
     #[arg(long)]
     pub sim: bool,
     /// Bus rate in bits per second (default: the rig's).
-    #[arg(long, value_name = "BPS")]
+    #[arg(long, value_name = "BPS", allow_negative_numbers = true, value_parser = baud_arg)]
     pub baud: Option<u32>,
 }
 
@@ -501,7 +551,7 @@ mod tests {
         assert!(ids("").unwrap_err().contains("no IDs"));
         assert!(ids("99999999999999999999")
             .unwrap_err()
-            .contains("not an ID"));
+            .contains("ID 99999999999999999999 is out of range"));
     }
 
     #[test]
@@ -511,14 +561,24 @@ mod tests {
         assert!(check_rate(0.1, MIN_RATE_HZ, MAX_RATE_HZ).is_ok());
         assert!(check_duration(1e30).unwrap_err().0.contains("1e30 s"));
         assert!(check_duration(0.0).is_err());
-        assert!(check_loops(0).is_err());
+        assert!(loops_arg("0").is_err());
+        assert!(loops_arg("-1")
+            .unwrap_err()
+            .contains("give 1 to 1000000 passes"));
+        assert!(loops_arg("99999999999999999999999").is_err());
+        assert_eq!(loops_arg(" 3 "), Ok(3));
+        assert!(loops_arg("2.5").unwrap_err().contains("not a whole number"));
+        assert_eq!(read_every_arg("0"), Ok(0));
+        assert!(missed_reads_arg("0").is_err());
         assert!(check_time(1e300)
             .unwrap_err()
             .0
             .contains("1e300 s is out of range"));
         assert!(check_time(-2.5).is_ok());
-        assert!(check_baud(0).is_err());
-        assert!(check_baud(57_600).is_ok());
+        assert!(baud_arg("0").unwrap_err().contains("one of 9600, 57600"));
+        assert!(baud_arg("-1").is_err());
+        assert!(baud_arg("99999999999").is_err());
+        assert_eq!(baud_arg("57600"), Ok(57_600));
     }
 
     #[test]

@@ -189,12 +189,9 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
     let rate = cli::check_rate(a.rate, cli::MIN_RATE_HZ, cli::MAX_RATE_HZ).map_err(input)?;
     let length = match (a.duration, a.loops) {
         (Some(d), _) => PlayLength::Seconds(cli::check_duration(d).map_err(input)?),
-        (None, Some(n)) => PlayLength::Loops(cli::check_loops(n).map_err(input)?),
+        (None, Some(n)) => PlayLength::Loops(n),
         (None, None) => PlayLength::Loops(1),
     };
-    if let Some(b) = a.bus.baud {
-        cli::check_baud(b).map_err(input)?;
-    }
     let rig = load_rig(&a.rig)?;
     need_servos(&rig, &a.rig)?;
     let clip = match &a.clip {
@@ -357,9 +354,6 @@ fn pose(a: cli::PoseArgs) -> Result<u8, Failure> {
 
 fn view(a: cli::ViewArgs) -> Result<u8, Failure> {
     let rate = cli::check_rate(a.rate, 1.0, cli::MAX_VIEW_RATE_HZ).map_err(input)?;
-    if let Some(b) = a.baud {
-        cli::check_baud(b).map_err(input)?;
-    }
     let rig = load_rig(&a.rig)?;
     // The rig and the terminal before the servos: a viewer that cannot run must not enable
     // torque.
@@ -447,7 +441,6 @@ fn render(a: cli::RenderArgs) -> Result<u8, Failure> {
 
 fn scan(a: cli::ScanArgs) -> Result<u8, Failure> {
     let ids = cli::parse_ids(&a.ids).map_err(input)?;
-    cli::check_baud(a.baud).map_err(input)?;
     let sim = if a.sim {
         let config = armature_sim::BusConfig::new(
             &[1, 2, 3, 4, 5],
@@ -516,9 +509,6 @@ fn list_ports() -> Result<u8, Failure> {
 }
 
 fn torque(a: cli::TorqueArgs) -> Result<u8, Failure> {
-    if let Some(b) = a.baud {
-        cli::check_baud(b).map_err(input)?;
-    }
     let rig = load_rig(&a.rig)?;
     need_servos(&rig, &a.rig)?;
     let baud = a.baud.unwrap_or(rig.baud);
