@@ -1,0 +1,677 @@
+//! The bad-input suite of issue 12 as one table: every command of `armature` run with
+//! extreme numbers, odd ports and paths, unknown words and every kind of rig-file mistake,
+//! each case with the exit code and the words it must answer with. The cases that reach
+//! servos run against virtual servos on a pseudo-terminal, and the Torque Enable of every
+//! servo is read back afterwards: what the exit policy left, or, for input refused before
+//! torque on, that nothing was turned on or moved.
+//!
+//! Every case is also held to what holds for all: no panic (exit 101), no OS error text
+//! twice, at most one error line, and an end within a bound a hang would cross. The test runs
+//! every case and then reports every one that failed, not only the first.
+
+use armature_core::dynamixel::control_table::{self as ct, XM430_W350};
+use armature_core::dynamixel::ServoId;
+use armature_core::servo::Ticks;
+use armature_sim::{parse_faults, BusConfig, VirtualBus};
+use std::io::Read as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+mod common;
+
+/// The arm's servos, as the shipped rig names them.
+const ARM_IDS: [u8; 5] = [11, 12, 13, 14, 15];
+
+/// Longest any case may take; a case that hangs (a sleep of years) is killed here.
+const CASE_LIMIT: Duration = Duration::from_secs(20);
+
+/// Where the expected words are.
+#[derive(Clone, Copy, Debug)]
+enum Stream {
+    Stderr,
+    Stdout,
+}
+
+/// What to do to the virtual servos before the command runs.
+#[derive(Clone, Copy, Debug)]
+enum Before {
+    Nothing,
+    /// Torque on, on every servo (so that `torque off` has something to do).
+    TorqueOn,
+    /// Servo 13 in velocity mode (1).
+    VelocityMode,
+    /// Servo 12 resting at tick 300, below joint2's limits.
+    OutsideLimits,
+}
+
+/// A virtual bus for one case.
+#[derive(Clone, Debug)]
+struct Bus {
+    ids: Vec<u8>,
+    faults: &'static str,
+    before: Before,
+}
+
+/// One invocation and what it must give.
+struct Case {
+    args: Vec<String>,
+    rig: Option<String>,
+    bus: Option<Bus>,
+    code: i32,
+    words: Vec<String>,
+    stream: Stream,
+    /// Torque Enable of each servo of the bus afterwards (`None`: no such servo).
+    torque: Option<Vec<Option<i64>>>,
+}
+
+fn case(args: &[&str], code: i32, words: &str) -> Case {
+    Case {
+        args: args.iter().map(|a| a.to_string()).collect(),
+        rig: None,
+        bus: None,
+        code,
+        words: vec![words.to_string()],
+        stream: Stream::Stderr,
+        torque: None,
+    }
+}
+
+impl Case {
+    /// The expected words are on standard output.
+    fn stdout(mut self) -> Case {
+        self.stream = Stream::Stdout;
+        self
+    }
+
+    /// The case's own rig file, `{rig}` in the arguments.
+    fn rig(mut self, text: impl Into<String>) -> Case {
+        self.rig = Some(text.into());
+        self
+    }
+
+    /// Virtual servos with these IDs (XM430-W350), `{port}` in the arguments.
+    fn bus_of(mut self, ids: &[u8], faults: &'static str, before: Before) -> Case {
+        self.bus = Some(Bus {
+            ids: ids.to_vec(),
+            faults,
+            before,
+        });
+        self
+    }
+
+    /// The arm's five servos.
+    fn arm_bus(self) -> Case {
+        self.bus_of(&ARM_IDS, "", Before::Nothing)
+    }
+
+    /// Torque Enable of each servo afterwards.
+    fn torque(mut self, t: &[Option<i64>]) -> Case {
+        self.torque = Some(t.to_vec());
+        self
+    }
+
+    /// Every servo of the bus left with torque `t`.
+    fn all_torque(self, t: i64) -> Case {
+        let n = self.bus.as_ref().map_or(0, |b| b.ids.len());
+        self.torque(&vec![Some(t); n])
+    }
+
+    /// Refused before any servo was touched: torque still off everywhere.
+    fn untouched(self) -> Case {
+        self.all_torque(0)
+    }
+}
+
+const ON: Option<i64> = Some(1);
+const OFF: Option<i64> = Some(0);
+
+fn rigs() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../rigs")
+}
+
+/// A small rig: joints a and b (and `more` joints after them), one key pose, and `extra`
+/// (clips, servos). Written with inline tables, which the loader takes as it takes
+/// `[[joints]]`.
+fn rig_with(more: &str, extra: &str) -> String {
+    format!(
+        "name = \"t\"\njoints = [\n  {{ name = \"a\", channels = [\"rotate_z\"] }},\n  \
+         {{ name = \"b\", parent = \"a\", translate = [1, 0, 0], channels = [\"rotate_y\"] }},\n\
+         {more}]\nkey_poses = [{{ name = \"k\", joints.a.rotate = [0, 0, 30] }}]\n{extra}"
+    )
+}
+
+fn small_rig(extra: &str) -> String {
+    rig_with("", extra)
+}
+
+/// Servo 1 on joint a, an XM430-W350: a top-level key, so it goes before any `[[clips]]`.
+const SERVO_1: &str = "servos = [{ id = 1, model = \"XM430-W350\", joint = \"a\", \
+    channel = \"rotate_z\", zero_tick_angle = -180, min = -90, max = 90 }]\n";
+
+/// Joint c's object-space position is 3e38 + 3e38 along x: past single precision.
+fn overflowing_rig() -> String {
+    rig_with(
+        "  { name = \"c\", parent = \"b\", translate = [3e38, 0, 0] },\n",
+        "",
+    )
+    .replace("translate = [1, 0, 0]", "translate = [3e38, 0, 0]")
+}
+
+fn clip(keyframes: &str) -> String {
+    format!("[[clips]]\nname = \"c\"\nkeyframes = [{keyframes}]\n")
+}
+
+/// The table. `{arm}`, `{humanoid}`, `{rig}`, `{port}` and `{dir}` stand for the shipped
+/// rigs, the case's rig file, its virtual bus and a scratch directory.
+fn cases() -> Vec<Case> {
+    let version = format!("armature {}", env!("CARGO_PKG_VERSION"));
+    let rate_range = "give 0.1 to 10000 frames per second";
+    let bauds = "not a rate Dynamixel X-series servos use; give one of 9600, 57600";
+    let no_tty = "the viewer needs an interactive terminal";
+    let mut v = vec![
+        // The command line itself.
+        case(&[], 2, "Usage: armature <COMMAND>"),
+        case(&["frobnicate"], 2, "unrecognized subcommand 'frobnicate'"),
+        case(&["PLAY", "{arm}"], 2, "unrecognized subcommand 'PLAY'"),
+        case(&["pläy"], 2, "unrecognized subcommand 'pläy'"),
+        case(&[""], 2, "unrecognized subcommand ''"),
+        case(&["--frob"], 2, "unexpected argument '--frob'"),
+        case(&["--help"], 0, "Exit codes: 0 success").stdout(),
+        case(&["-h"], 0, "Usage: armature <COMMAND>").stdout(),
+        case(&["--version"], 0, &version).stdout(),
+        case(&["-V"], 0, &version).stdout(),
+        case(&["help"], 0, "Commands:").stdout(),
+        case(&["help", "render"], 0, "Draw a pose to an SVG or PNG picture").stdout(),
+        case(&["help", "nope"], 2, "unrecognized subcommand 'nope'"),
+        case(&["play", "--help"], 0, "--on-exit applies").stdout(),
+        case(&["pose", "--help"], 0, "armature pose rigs/").stdout(),
+        case(&["scan", "--help"], 0, "armature scan --sim").stdout(),
+        case(&["ports", "--help"], 0, "armature ports").stdout(),
+        case(&["torque", "--help"], 0, "It needs --port (or --sim").stdout(),
+        case(&["view", "--help"], 0, "It needs a terminal").stdout(),
+        case(&["render", "--help"], 0, "--out arm.svg").stdout(),
+        case(&["sim", "--help"], 0, "armature sim --ids").stdout(),
+        // play: numbers.
+        case(&["play", "{arm}", "--duration", "1e30"], 2, "--duration 1e30 s is out of range: give more than 0 and at most 86400 seconds"),
+        case(&["play", "{arm}", "--duration", "86401"], 2, "at most 86400 seconds"),
+        case(&["play", "{arm}", "--duration", "0"], 2, "--duration 0 s is out of range"),
+        case(&["play", "{arm}", "--duration", "-1"], 2, "--duration -1 s is out of range"),
+        case(&["play", "{arm}", "--duration", "NaN"], 2, "--duration NaN s is out of range"),
+        case(&["play", "{arm}", "--duration", "inf"], 2, "--duration inf s is out of range"),
+        case(&["play", "{arm}", "--duration=-inf"], 2, "--duration -inf s is out of range"),
+        case(&["play", "{arm}", "--duration", ""], 2, "invalid value '' for '--duration <SECONDS>'"),
+        case(&["play", "{arm}", "--duration", "1", "--loops", "2"], 2, "cannot be used with '--loops <N>'"),
+        case(&["play", "{arm}", "--rate", "1e-20"], 2, &format!("--rate 1e-20 Hz is out of range: {rate_range}")),
+        case(&["play", "{arm}", "--rate", "1e-300"], 2, "--rate 1e-300 Hz is out of range"),
+        case(&["play", "{arm}", "--rate", "5e-324"], 2, "--rate 5e-324 Hz is out of range"),
+        case(&["play", "{arm}", "--rate", "1e-9"], 2, "--rate 1e-9 Hz is out of range"),
+        case(&["play", "{arm}", "--rate", "0.05"], 2, rate_range),
+        case(&["play", "{arm}", "--rate", "0"], 2, "--rate 0 Hz is out of range"),
+        case(&["play", "{arm}", "--rate", "-5"], 2, "--rate -5 Hz is out of range"),
+        case(&["play", "{arm}", "--rate", "10001"], 2, "--rate 10001 Hz is out of range"),
+        case(&["play", "{arm}", "--rate", "NaN"], 2, "--rate NaN Hz is out of range"),
+        case(&["play", "{arm}", "--rate", "inf"], 2, "--rate inf Hz is out of range"),
+        case(&["play", "{arm}", "--rate=-inf"], 2, "--rate -inf Hz is out of range"),
+        // Clap takes "-inf" after a space for flags -i -n -f; the = form reaches the check.
+        case(&["play", "{arm}", "--rate", "-inf"], 2, "unexpected argument '-i'"),
+        case(&["play", "{arm}", "--rate", "--duration", "1"], 2, "a value is required for '--rate <HZ>'"),
+        case(&["play", "{arm}", "--rate", "1e400"], 2, rate_range),
+        case(&["play", "{arm}", "--rate", "0x10"], 2, "invalid value '0x10' for '--rate <HZ>'"),
+        case(&["play", "{arm}", "--rate", "١٠٠"], 2, "invalid value '١٠٠' for '--rate <HZ>'"),
+        case(&["play", "{arm}", "--loops", "0"], 2, "invalid value '0' for '--loops <N>': out of range; give 1 to 1000000 passes"),
+        case(&["play", "{arm}", "--loops", "-1"], 2, "invalid value '-1' for '--loops <N>': out of range; give 1 to 1000000"),
+        case(&["play", "{arm}", "--loops", "1000001"], 2, "give 1 to 1000000 passes"),
+        case(&["play", "{arm}", "--loops", "99999999999999999999999"], 2, "give 1 to 1000000 passes"),
+        case(&["play", "{arm}", "--loops", "1.5"], 2, "not a whole number; give 1 to 1000000 passes"),
+        case(&["play", "{arm}", "--baud", "0"], 2, &format!("invalid value '0' for '--baud <BPS>': {bauds}")),
+        case(&["play", "{arm}", "--baud", "250000"], 2, bauds),
+        case(&["play", "{arm}", "--baud", "-1"], 2, bauds),
+        case(&["play", "{arm}", "--baud", "99999999999"], 2, bauds),
+        case(&["play", "{arm}", "--read-every", "-1"], 2, "give 0 to 4294967295 frames (0: never)"),
+        case(&["play", "{arm}", "--read-every", "ten"], 2, "not a whole number"),
+        case(&["play", "{arm}", "--max-missed-reads", "0"], 2, "give 1 to 4294967295 reads"),
+        // play: words and files.
+        case(&["play", "{arm}", "--clip", "nope"], 2, "unknown clip 'nope' (the rig has: demo, reach, look_around, wave)"),
+        case(&["play", "{arm}", "--clip", ""], 2, "unknown clip ''"),
+        case(&["play", "{arm}", "--clip", "ünï 🤖"], 2, "unknown clip 'ünï 🤖'"),
+        case(&["play", "{arm}", "--interp", "cubic"], 2, "invalid value 'cubic' for '--interp <INTERP>'"),
+        case(&["play", "{arm}", "--on-exit", "explode"], 2, "invalid value 'explode' for '--on-exit <ON_EXIT>'"),
+        case(&["play", "{arm}", "--speed", "2"], 2, "unexpected argument '--speed'"),
+        case(&["play"], 2, "the following required arguments were not provided"),
+        case(&["play", ""], 2, "a value is required for '<RIG>'"),
+        case(&["play", "/nonexistent/rig.toml"], 2, "/nonexistent/rig.toml: cannot read the rig file: No such file or directory"),
+        case(&["play", "{dir}"], 2, "cannot read the rig file: Is a directory"),
+        case(&["play", "/dev/null"], 2, "/dev/null:1:1: missing field `name`"),
+        case(&["play", "{rig}"], 2, "the rig has no servos to drive").rig(small_rig(&clip("{ pose = \"k\", duration = 1 }"))),
+        case(&["play", "{rig}"], 2, "the rig has no clips").rig(small_rig(SERVO_1)),
+        case(&["play", "{arm}", "--port", "{arm}"], 2, "openmanipulator-x.toml is not a serial port (a regular file)"),
+        case(&["play", "{arm}", "--port", "/dev/null"], 2, "/dev/null is not a serial port (a device without serial line settings)"),
+        case(&["play", "{arm}", "--port", "/dev/ttyNOPE9"], 2, "there is no serial port /dev/ttyNOPE9 (is the adapter plugged in? `armature ports` lists"),
+        case(&["play", "{arm}", "--port", "{dir}"], 2, "is not a serial port (a directory)"),
+        case(&["play", "{arm}", "--port", ""], 2, "a value is required for '--port <PATH>'"),
+        // play: refused before torque on, on a bus that is there.
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "1e30"], 2, "--duration 1e30 s").arm_bus().untouched(),
+        case(&["play", "{arm}", "--port", "{port}", "--rate", "1e-20"], 2, "--rate 1e-20 Hz").arm_bus().untouched(),
+        case(&["play", "{arm}", "--port", "{port}", "--rate", "1e-9"], 2, "--rate 1e-9 Hz").arm_bus().untouched(),
+        case(&["play", "{arm}", "--port", "{port}", "--loops", "0"], 2, "give 1 to 1000000 passes").arm_bus().untouched(),
+        case(&["play", "{arm}", "--port", "{port}", "--baud", "0"], 2, bauds).arm_bus().untouched(),
+        case(&["play", "{arm}", "--port", "{port}", "--clip", "nope"], 2, "unknown clip 'nope'").arm_bus().untouched(),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--log", "{dir}/no/such/run.csv"], 2, "cannot write the log").arm_bus().untouched(),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--log", "{dir}"], 2, "Is a directory").arm_bus().untouched(),
+        case(&["play", "{rig}", "--port", "{port}", "--loops", "1"], 2, "frames is more than one stream may send")
+            .rig(small_rig(&format!("{SERVO_1}{}", clip("{ pose = \"k\", duration = 1e20 }"))))
+            .bus_of(&[1], "", Before::Nothing)
+            .untouched(),
+        // play: streaming, and the exit policy after it.
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2"], 0, "done: 21 of 21 frames").stdout().arm_bus().all_torque(1),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--on-exit", "release"], 0, "torque released").stdout().arm_bus().all_torque(0),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--interp", "step", "--read-every", "0"], 0, "torque held").stdout().arm_bus().all_torque(1),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--baud", "57600"], 0, "done:").stdout().arm_bus().all_torque(1),
+        case(&["play", "{rig}", "--port", "{port}", "--duration", "0.2"], 0, "done: 21 of 21 frames")
+            .stdout()
+            .rig(small_rig(&format!("{SERVO_1}{}", clip("{ pose = \"k\", duration = 1e20 }"))))
+            .bus_of(&[1], "", Before::Nothing)
+            .all_torque(1),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2"], 1, "servos not found on the bus: 15")
+            .bus_of(&[11, 12, 13, 14], "", Before::Nothing)
+            .torque(&[OFF, OFF, OFF, OFF]),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2"], 1, "servo 13: operating mode is 1 (velocity)")
+            .bus_of(&ARM_IDS, "", Before::VelocityMode)
+            .untouched(),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--refuse-outside-limits"], 1, "--refuse-outside-limits: nothing was moved")
+            .bus_of(&ARM_IDS, "", Before::OutsideLimits)
+            .untouched(),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "3", "--on-exit", "release", "--read-every", "5"], 1, "servo 13: no answer (timeout)")
+            .bus_of(&ARM_IDS, "silent@13:after=40", Before::Nothing)
+            // Servo 13 heard nothing after it fell silent, so it keeps the torque it had.
+            .torque(&[OFF, OFF, ON, OFF, OFF]),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "3", "--on-exit", "hold", "--read-every", "5"], 1, "servo 13: no answer (timeout)")
+            .bus_of(&ARM_IDS, "silent@13:after=40", Before::Nothing)
+            .all_torque(1),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "3", "--on-exit", "release", "--read-every", "5"], 1, "servo 12: hardware error: overheating")
+            .bus_of(&ARM_IDS, "overheating@12:after=40", Before::Nothing)
+            .all_torque(0),
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "3", "--read-every", "5"], 1, "servo 12: hardware error: overheating")
+            .bus_of(&ARM_IDS, "overheating@12:after=40", Before::Nothing)
+            // Hold keeps torque on; the overheated servo turned its own off.
+            .torque(&[ON, OFF, ON, ON, ON]),
+        // pose.
+        case(&["pose", "{arm}", "--clip", "demo", "--time=1e300"], 2, "--time 1e300 s is out of range: give a number of seconds within ±1000000"),
+        case(&["pose", "{arm}", "--clip", "demo", "--time", "NaN"], 2, "--time NaN s is out of range"),
+        case(&["pose", "{arm}", "--clip", "demo", "--time", "inf"], 2, "--time inf s is out of range"),
+        case(&["pose", "{arm}", "--clip", "demo", "--time=-inf"], 2, "--time -inf s is out of range"),
+        case(&["pose", "{arm}", "--clip", "demo", "--time", "1000001"], 2, "--time 1000001 s is out of range"),
+        case(&["pose", "{arm}", "--clip", "demo", "--time", "-1e6"], 0, "rig openmanipulator-x").stdout(),
+        case(&["pose", "{arm}", "--clip", "demo", "--time", "1e6", "--json"], 0, "\"rig\": \"openmanipulator-x\"").stdout(),
+        case(&["pose", "{arm}", "--clip", "demo", "--time", "one"], 2, "invalid value 'one' for '--time <SECONDS>'"),
+        case(&["pose", "{arm}", "--clip", "nope", "--time", "1"], 2, "unknown clip 'nope' (the rig has: demo"),
+        case(&["pose", "{arm}", "--clip", "demo"], 2, "the following required arguments were not provided"),
+        case(&["pose", "{arm}", "--time", "1"], 2, "--clip <NAME>"),
+        case(&["pose", "{arm}", "--key", "base", "--clip", "demo", "--time", "1"], 2, "cannot be used with"),
+        case(&["pose", "{arm}", "--key", "nope"], 2, "unknown key pose 'nope' (known: base, reach_forward"),
+        case(&["pose", "{arm}", "--key", ""], 2, "unknown key pose ''"),
+        case(&["pose", "{arm}", "--key", "99"], 2, "unknown key pose '99'"),
+        case(&["pose", "{arm}", "--key", "18446744073709551616"], 2, "unknown key pose '18446744073709551616'"),
+        case(&["pose", "{arm}", "--key", "ключ"], 2, "unknown key pose 'ключ'"),
+        case(&["pose", "{arm}", "--key", "-1"], 2, "unexpected argument '-1'"),
+        case(&["pose", "{arm}", "--key", "1"], 0, "  12  joint2           rotate_y      40.000        2503").stdout(),
+        case(&["pose", "{humanoid}", "--key", "knee_bend", "--json"], 0, "\"rig\": \"humanoid\"").stdout(),
+        case(&["pose", "{arm}", "--interp", "x"], 2, "invalid value 'x' for '--interp <INTERP>'"),
+        case(&["pose", "{arm}", "--json", "--json"], 2, "cannot be used multiple times"),
+        case(&["pose", "/nonexistent.toml"], 2, "/nonexistent.toml: cannot read the rig file"),
+        case(&["pose", "{dir}"], 2, "cannot read the rig file: Is a directory"),
+        case(&["pose", "{rig}", "--clip", "x", "--time", "0"], 2, "unknown clip 'x' (the rig has no clips)").rig(small_rig("")),
+        case(&["pose", "{rig}"], 2, "joint 'c': its object-space position overflows")
+            .rig(overflowing_rig()),
+        case(&["pose", "{rig}", "--key", "k"], 0, "rig t (Euler order xyz").stdout().rig(small_rig(SERVO_1)),
+        // scan.
+        case(&["scan", "--sim", "--ids", "254-254"], 2, "--ids 254-254: ID 254 is out of range (0..=252): 254 is the broadcast ID, not a servo"),
+        case(&["scan", "--sim", "--ids", "11,254"], 2, "--ids 11,254: ID 254 is out of range (0..=252)"),
+        case(&["scan", "--sim", "--ids", "0-300"], 2, "--ids 0-300: ID 300 is out of range (0..=252)"),
+        case(&["scan", "--sim", "--ids", "253"], 2, "ID 253 is out of range (0..=252)"),
+        case(&["scan", "--sim", "--ids", "99999999999999999999"], 2, "ID 99999999999999999999 is out of range (0..=252)"),
+        case(&["scan", "--sim", "--ids", "1,,2"], 2, "--ids 1,,2: an empty item (two commas, or a dash with no number)"),
+        case(&["scan", "--sim", "--ids", "1-"], 2, "an empty item"),
+        case(&["scan", "--sim", "--ids", "-5"], 2, "--ids -5: an empty item"),
+        case(&["scan", "--sim", "--ids", "11,11"], 2, "--ids 11,11: ID 11 is given twice"),
+        case(&["scan", "--sim", "--ids", "1-5,3"], 2, "ID 3 is given twice"),
+        case(&["scan", "--sim", "--ids", "5-3"], 2, "the range 5-3 runs backwards"),
+        case(&["scan", "--sim", "--ids", ""], 2, "--ids: no IDs given"),
+        case(&["scan", "--sim", "--ids", " "], 2, "--ids: no IDs given"),
+        case(&["scan", "--sim", "--ids", "x"], 2, "'x' is not an ID (give numbers, ranges A-B"),
+        case(&["scan", "--sim", "--ids", "١"], 2, "'١' is not an ID"),
+        case(&["scan", "--sim", "--ids", "1-2-3"], 2, "'2-3' is not an ID"),
+        case(&["scan", "--sim", "--baud", "0"], 2, bauds),
+        case(&["scan", "--sim", "--baud", "-9600"], 2, bauds),
+        case(&["scan"], 2, "--port <PATH>"),
+        case(&["scan", "--sim", "--port", "/dev/null"], 2, "cannot be used with"),
+        case(&["scan", "--port", "{arm}"], 2, "is not a serial port (a regular file)"),
+        case(&["scan", "--port", "/dev/null"], 2, "/dev/null is not a serial port (a device without serial line settings)"),
+        case(&["scan", "--port", "/dev/ttyNOPE9"], 2, "there is no serial port /dev/ttyNOPE9"),
+        case(&["scan", "--port", "{dir}"], 2, "is not a serial port (a directory)"),
+        case(&["scan", "--port", "{port}", "--baud", "0"], 2, bauds).arm_bus().untouched(),
+        case(&["scan", "--port", "{port}", "--ids", "254-254"], 2, "broadcast ID").arm_bus().untouched(),
+        case(&["scan", "--port", "{port}", "--ids", "10-16"], 0, "  15  XM430-W350     1020").stdout().arm_bus().untouched(),
+        case(&["scan", "--port", "{port}", "--ids", "1,2"], 1, "no servo answered").stdout().arm_bus().untouched(),
+        case(&["scan", "--sim", "--ids", "0-3"], 0, "(a throw-away virtual bus, not real servos)").stdout(),
+        // ports.
+        case(&["ports"], 0, "").stdout(),
+        case(&["ports", "extra"], 2, "unexpected argument 'extra'"),
+        case(&["ports", "--json"], 2, "unexpected argument '--json'"),
+        // torque.
+        case(&["torque"], 2, "the following required arguments were not provided"),
+        case(&["torque", "on"], 2, "<RIG>"),
+        case(&["torque", "on", "{arm}"], 2, "--port <PATH>"),
+        case(&["torque", "sideways", "{arm}", "--sim"], 2, "invalid value 'sideways' for '<STATE>'"),
+        case(&["torque", "ON", "{arm}", "--sim"], 2, "invalid value 'ON'"),
+        case(&["torque", "on", "{arm}", "--sim", "--port", "/dev/null"], 2, "cannot be used with"),
+        case(&["torque", "on", "{arm}", "--port", "{port}", "--baud", "0"], 2, bauds).arm_bus().untouched(),
+        case(&["torque", "on", "{arm}", "--port", "{port}", "--baud", "-1"], 2, bauds).arm_bus().untouched(),
+        case(&["torque", "on", "{arm}", "--port", "{arm}"], 2, "is not a serial port (a regular file)"),
+        case(&["torque", "on", "{arm}", "--port", "/dev/null"], 2, "/dev/null is not a serial port"),
+        case(&["torque", "on", "{arm}", "--port", "/dev/ttyNOPE9"], 2, "there is no serial port /dev/ttyNOPE9"),
+        case(&["torque", "on", "/nonexistent.toml", "--sim"], 2, "cannot read the rig file"),
+        case(&["torque", "on", "{rig}", "--sim"], 2, "the rig has no servos to drive (add [[servos]] to it)").rig(small_rig("")),
+        case(&["torque", "on", "{arm}", "--sim"], 0, "a throw-away virtual bus").stdout(),
+        case(&["torque", "on", "{arm}", "--port", "{port}"], 0, "servo 15: torque on").stdout().arm_bus().all_torque(1),
+        case(&["torque", "off", "{arm}", "--port", "{port}"], 0, "servo 15: torque off")
+            .stdout()
+            .bus_of(&ARM_IDS, "", Before::TorqueOn)
+            .all_torque(0),
+        case(&["torque", "on", "{arm}", "--port", "{port}"], 1, "servo 13: no answer")
+            .bus_of(&ARM_IDS, "silent@13", Before::Nothing)
+            .torque(&[ON, ON, OFF, ON, ON])
+            .words_also("1 of 5 servos did not acknowledge"),
+        case(&["torque", "on", "{arm}", "--port", "{port}"], 1, "servo 15: no answer")
+            .bus_of(&[11, 12, 13, 14], "", Before::Nothing)
+            .torque(&[ON, ON, ON, ON]),
+        // view: everything that cannot work is found before torque on.
+        case(&["view", "{arm}", "--port", "{port}"], 2, no_tty).arm_bus().untouched(),
+        case(&["view", "{arm}", "--port", "{port}", "--baud", "0"], 2, bauds).arm_bus().untouched(),
+        case(&["view", "{arm}", "--port", "{port}", "--rate", "0"], 2, "--rate 0 Hz is out of range: give 1 to 240").arm_bus().untouched(),
+        case(&["view", "{rig}", "--port", "{port}"], 2, "the rig 't' has no clips")
+            .rig(small_rig(SERVO_1))
+            .bus_of(&[1], "", Before::Nothing)
+            .untouched(),
+        case(&["view", "{arm}", "--sim"], 2, no_tty),
+        case(&["view", "{arm}"], 2, "standard input is not one"),
+        case(&["view", "{arm}", "--baud", "0"], 2, bauds),
+        case(&["view", "{arm}", "--rate", "241"], 2, "give 1 to 240"),
+        case(&["view", "{arm}", "--rate", "NaN"], 2, "--rate NaN Hz is out of range"),
+        case(&["view", "{arm}", "--rate", "-30"], 2, "--rate -30 Hz is out of range"),
+        case(&["view", "{arm}", "--port", "/dev/null", "--sim"], 2, "cannot be used with"),
+        case(&["view", "{arm}", "--view", "up"], 2, "invalid value 'up' for '--view <VIEW>'"),
+        case(&["view", "/nonexistent.toml"], 2, "cannot read the rig file"),
+        case(&["view", "{rig}", "--sim"], 2, "the rig has no servos to drive").rig(small_rig(&clip("{ pose = \"k\", duration = 1 }"))),
+        // render.
+        case(&["render", "{arm}", "--clip", "demo", "--time", "NaN", "--out", "{dir}/a.svg"], 2, "--time NaN s is out of range"),
+        case(&["render", "{arm}", "--clip", "demo", "--time", "inf", "--out", "{dir}/a.svg"], 2, "--time inf s is out of range"),
+        case(&["render", "{arm}", "--clip", "demo", "--time=-inf", "--out", "{dir}/a.svg"], 2, "--time -inf s is out of range"),
+        case(&["render", "{arm}", "--clip", "demo", "--time=1e300", "--out", "{dir}/a.svg"], 2, "--time 1e300 s is out of range"),
+        case(&["render", "{arm}", "--clip", "nope", "--time", "1", "--out", "{dir}/a.svg"], 2, "unknown clip 'nope'"),
+        case(&["render", "{arm}", "--key", "nope", "--out", "{dir}/a.svg"], 2, "unknown key pose 'nope'"),
+        case(&["render", "{arm}", "--out", "{dir}/x.jpg"], 2, "x.jpg: armature writes .svg or .png pictures, not .jpg"),
+        case(&["render", "{arm}", "--out", "{dir}/x"], 2, "name the picture FILE.svg or FILE.png"),
+        case(&["render", "{arm}", "--out", "{dir}/.svg"], 2, "name the picture FILE.svg or FILE.png"),
+        case(&["render", "{arm}", "--out", "{dir}/x.svg.txt"], 2, "not .txt"),
+        case(&["render", "{arm}", "--out", "{dir}"], 2, "name the picture FILE.svg or FILE.png"),
+        case(&["render", "{arm}", "--out", "{dir}/no/such/x.svg"], 2, "cannot write"),
+        case(&["render", "{arm}", "--out", "{dir}/taken.svg"], 2, "cannot write"),
+        case(&["render", "{arm}", "--out", "/dev/full/x.png"], 2, "cannot write /dev/full/x.png"),
+        case(&["render", "{arm}"], 2, "--out <FILE>"),
+        case(&["render", "{arm}", "--out", ""], 2, "a value is required for '--out <FILE>'"),
+        case(&["render", "{arm}", "--view", "up", "--out", "{dir}/a.svg"], 2, "invalid value 'up'"),
+        case(&["render", "{arm}", "--names", "--names", "--out", "{dir}/a.svg"], 2, "cannot be used multiple times"),
+        case(&["render", "{rig}", "--out", "{dir}/huge.svg"], 2, "joint 'c': its object-space position overflows")
+            .rig(overflowing_rig()),
+        case(&["render", "{arm}", "--key", "reach_forward", "--out", "{dir}/ok.svg"], 0, "wrote ").stdout(),
+        case(&["render", "{arm}", "--names", "--out", "{dir}/ünï.PNG"], 0, "ünï.PNG").stdout(),
+        case(&["render", "{humanoid}", "--clip", "key_poses", "--time", "-3", "--view", "top", "--out", "{dir}/h.svg"], 0, "wrote ").stdout(),
+        // sim.
+        case(&["sim", "--servo", "300:XL330-M288"], 2, "invalid value '300:XL330-M288' for '--servo <ID:MODEL>': ID 300 is out of range (0..=252)"),
+        case(&["sim", "--ids=256"], 2, "invalid value '256' for '--ids <ID,...>': ID 256 is out of range (0..=252)"),
+        case(&["sim", "--ids=253"], 2, "invalid value '253' for '--ids <ID,...>': ID 253 is out of range (0..=252)"),
+        case(&["sim", "--ids=-1"], 2, "ID -1 is out of range (0..=252)"),
+        case(&["sim", "--ids", "99999999999999999999"], 2, "ID 99999999999999999999 is out of range (0..=252)"),
+        case(&["sim", "--ids", "254"], 2, "254 is the broadcast ID"),
+        case(&["sim", "--ids", "1,1"], 2, "servo ID 1 is given more than once"),
+        case(&["sim", "--ids", "1,,2"], 2, "'' is not an ID"),
+        case(&["sim", "--ids", "one"], 2, "'one' is not an ID"),
+        case(&["sim", "--servo", "3"], 2, "not ID:MODEL, e.g. 3:XL330-M288"),
+        case(&["sim", "--servo", "3:"], 2, "unknown servo model \"\""),
+        case(&["sim", "--servo", "x:XL330-M288"], 2, "'x' is not an ID"),
+        case(&["sim", "--servo", "254:XL330-M288"], 2, "254 is the broadcast ID"),
+        case(&["sim", "--servo", "1:XL330-M288", "--ids", "1"], 2, "servo ID 1 is given more than once"),
+        case(&["sim", "--model", "AX-12"], 2, "unknown servo model \"AX-12\" (known: XL430-W250, XM430-W350, XL330-M288)"),
+        case(&["sim", "--model", ""], 2, "unknown servo model \"\""),
+        case(&["sim", "--baud", "0"], 2, "0 bps is not a baud rate the XM430-W350 supports"),
+        case(&["sim", "--model", "XL330-M288", "--baud", "4500000"], 2, "4500000 bps is not a baud rate the XL330-M288 supports"),
+        case(&["sim", "--faults", "boom@1"], 2, "bad fault \"boom@1\": unknown fault kind \"boom\""),
+        case(&["sim", "--faults", "drop@2"], 2, "there is no servo 2 on the bus"),
+        case(&["sim", "--seed", "x"], 2, "invalid value 'x' for '--seed <N>'"),
+        case(&["sim", "extra"], 2, "unexpected argument 'extra'"),
+    ];
+    // Every rig-file mistake the loader names, through `pose`.
+    for m in common::mistakes() {
+        let mut c = case(&["pose", "{rig}"], 2, m.words).rig(m.text);
+        c.words.push(format!("{{rig}}:{}:{}: ", m.line, m.column));
+        v.push(c);
+    }
+    v
+}
+
+impl Case {
+    /// More words the output must hold.
+    fn words_also(mut self, words: &str) -> Case {
+        self.words.push(words.to_string());
+        self
+    }
+}
+
+/// What one run gave.
+struct Run {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+    hung: bool,
+}
+
+/// Runs `args` with stdin closed, killing it at [`CASE_LIMIT`].
+fn run(args: &[String]) -> Run {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn armature");
+    let mut out = child.stdout.take().expect("stdout");
+    let mut err = child.stderr.take().expect("stderr");
+    let reader = std::thread::spawn(move || {
+        let mut s = Vec::new();
+        let _ = out.read_to_end(&mut s);
+        s
+    });
+    let err_reader = std::thread::spawn(move || {
+        let mut s = Vec::new();
+        let _ = err.read_to_end(&mut s);
+        s
+    });
+    let deadline = Instant::now() + CASE_LIMIT;
+    let mut hung = false;
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            break status;
+        }
+        if Instant::now() > deadline {
+            hung = true;
+            let _ = child.kill();
+            break child.wait().expect("wait");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    let text = |b: Vec<u8>| String::from_utf8_lossy(&b).into_owned();
+    Run {
+        code: status.code(),
+        stdout: text(reader.join().unwrap_or_default()),
+        stderr: text(err_reader.join().unwrap_or_default()),
+        hung,
+    }
+}
+
+fn start_bus(bus: &Bus) -> VirtualBus {
+    let ids: Vec<u8> = bus.ids.clone();
+    let mut config = BusConfig::new(&ids, &XM430_W350).unwrap().with_seed(12);
+    if !bus.faults.is_empty() {
+        for f in parse_faults(bus.faults).unwrap() {
+            config = config.with_fault(f);
+        }
+    }
+    let sim = VirtualBus::start(config).unwrap();
+    let id = |i| ServoId::new(i).unwrap();
+    match bus.before {
+        Before::Nothing => {}
+        Before::TorqueOn => {
+            let mut client = dynamixel2::Bus::open(sim.path(), 1_000_000).unwrap();
+            for &i in &ids {
+                client.write_u8(i, ct::TORQUE_ENABLE.0, 1).unwrap();
+            }
+        }
+        Before::VelocityMode => {
+            let mut client = dynamixel2::Bus::open(sim.path(), 1_000_000).unwrap();
+            client.write_u8(13, ct::OPERATING_MODE.0, 1).unwrap();
+        }
+        Before::OutsideLimits => {
+            assert!(sim.set_present_position(id(12), Ticks(300)));
+        }
+    }
+    sim
+}
+
+/// Runs one case; the list of what went wrong (empty when it passed).
+fn check(c: &Case, dir: &Path, index: usize) -> (String, Vec<String>) {
+    let rig_file = dir.join(format!("case{index}.toml"));
+    if let Some(text) = &c.rig {
+        std::fs::write(&rig_file, text).unwrap();
+    }
+    let sim = c.bus.as_ref().map(start_bus);
+    let port = sim
+        .as_ref()
+        .map_or_else(String::new, |s| s.path().display().to_string());
+    let fill = |a: &str| {
+        a.replace(
+            "{arm}",
+            &rigs().join("openmanipulator-x.toml").display().to_string(),
+        )
+        .replace(
+            "{humanoid}",
+            &rigs().join("humanoid.toml").display().to_string(),
+        )
+        .replace("{rig}", &rig_file.display().to_string())
+        .replace("{port}", &port)
+        .replace("{dir}", &dir.display().to_string())
+    };
+    let args: Vec<String> = c.args.iter().map(|a| fill(a)).collect();
+    let name = format!("case {index}: armature {}", args.join(" "));
+    let r = run(&args);
+    let mut problems = Vec::new();
+    if r.hung {
+        problems.push(format!("still running after {CASE_LIMIT:?}; killed"));
+    }
+    if r.code != Some(c.code) {
+        problems.push(format!("exit {:?}, expected {}", r.code, c.code));
+    }
+    let (stream, text) = match c.stream {
+        Stream::Stderr => ("stderr", &r.stderr),
+        Stream::Stdout => ("stdout", &r.stdout),
+    };
+    for w in &c.words {
+        let w = fill(w);
+        if !text.contains(&w) {
+            problems.push(format!("{stream} lacks {w:?}"));
+        }
+    }
+    if r.code == Some(101) || r.stderr.contains("panicked") {
+        problems.push("panicked".into());
+    }
+    if r.stderr.matches("(os error").count() > 1 {
+        problems.push("the OS's words more than once".into());
+    }
+    let errors = r
+        .stderr
+        .lines()
+        .filter(|l| l.starts_with("armature: error") || l.starts_with("error:"))
+        .count();
+    if errors > 1 {
+        problems.push(format!("{errors} error lines, expected one"));
+    }
+    if let (Some(sim), Some(bus)) = (&sim, &c.bus) {
+        let id = |i| ServoId::new(i).unwrap();
+        if let Some(want) = &c.torque {
+            let got: Vec<Option<i64>> = bus
+                .ids
+                .iter()
+                .map(|&i| sim.read_item(id(i), ct::TORQUE_ENABLE))
+                .collect();
+            if &got != want {
+                problems.push(format!("Torque Enable {got:?}, expected {want:?}"));
+            }
+        }
+        if c.code == 2 {
+            let moved: Vec<u8> = bus
+                .ids
+                .iter()
+                .copied()
+                .filter(|&i| !sim.goal_positions(id(i)).is_empty())
+                .collect();
+            if !moved.is_empty() {
+                problems.push(format!("bad input, yet goals went to servos {moved:?}"));
+            }
+        }
+    }
+    if !problems.is_empty() {
+        problems.push(format!(
+            "stdout:\n{}\nstderr:\n{}",
+            r.stdout.chars().take(800).collect::<String>(),
+            r.stderr.chars().take(1200).collect::<String>()
+        ));
+    }
+    (name, problems)
+}
+
+/// The commands the table must cover, each at least this often.
+const COMMANDS: [&str; 8] = [
+    "play", "pose", "scan", "ports", "torque", "view", "render", "sim",
+];
+
+#[test]
+fn every_hostile_input_gets_its_exit_code_and_words() {
+    let dir = common::scratch_dir("hostile");
+    // An --out that is a directory.
+    std::fs::create_dir_all(dir.join("taken.svg")).unwrap();
+    let table = cases();
+    assert!(table.len() >= 150, "{} cases", table.len());
+    for command in COMMANDS {
+        assert!(
+            table
+                .iter()
+                .any(|c| c.args.first().is_some_and(|a| a == command)),
+            "no case for {command}"
+        );
+    }
+    let mut failed = Vec::new();
+    for (i, c) in table.iter().enumerate() {
+        let (name, problems) = check(c, &dir, i);
+        if !problems.is_empty() {
+            failed.push(format!("{name}\n  {}", problems.join("\n  ")));
+        }
+    }
+    assert!(
+        failed.is_empty(),
+        "{} of {} cases failed:\n\n{}",
+        failed.len(),
+        table.len(),
+        failed.join("\n\n")
+    );
+}
