@@ -298,28 +298,36 @@ fn sigterm_and_sighup_end_the_stream_with_their_own_codes_after_the_exit_policy(
 
 #[test]
 fn a_closed_output_after_torque_on_runs_the_exit_policy() {
-    let bus = sim("");
-    let mut child = armature()
-        .arg("play")
-        .arg(rig_path())
-        .arg("--port")
-        .arg(bus.path())
-        .args(["--duration", "30", "--on-exit", "release"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    // As `play ... | head -1`: the first line, then the reader goes away before the
-    // second, which comes after torque on.
-    let mut first = String::new();
-    let mut reader = BufReader::new(child.stdout.take().unwrap());
-    reader.read_line(&mut first).unwrap();
-    assert!(first.contains("playing clip"), "{first}");
-    drop(reader);
-    let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("cannot write to standard output"), "{err}");
-    assert!(err.contains("torque released"), "{err}");
-    assert!(torque_of(&bus).iter().all(|t| *t == Some(0)));
+    for (policy, torque, words) in [
+        ("release", 0, "torque released"),
+        ("hold", 1, "torque held"),
+    ] {
+        let bus = sim("");
+        let mut child = armature()
+            .arg("play")
+            .arg(rig_path())
+            .arg("--port")
+            .arg(bus.path())
+            .args(["--duration", "30", "--on-exit", policy])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // As `play ... | head -1`: the first line, then the reader goes away before the
+        // second, which comes after torque on.
+        let mut first = String::new();
+        let mut reader = BufReader::new(child.stdout.take().unwrap());
+        reader.read_line(&mut first).unwrap();
+        assert!(first.contains("playing clip"), "{first}");
+        drop(reader);
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "{policy}: {}", text(&out));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("cannot write to standard output"), "{err}");
+        assert!(err.contains(words), "{policy}: {err}");
+        assert!(
+            torque_of(&bus).iter().all(|t| *t == Some(torque)),
+            "{policy}"
+        );
+    }
 }
