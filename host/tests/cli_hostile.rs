@@ -419,6 +419,7 @@ fn cases() -> Vec<Case> {
         case(&["render", "{arm}", "--out", "{dir}/no/such/x.svg"], 2, "cannot write"),
         case(&["render", "{arm}", "--out", "{dir}/taken.svg"], 2, "cannot write"),
         case(&["render", "{arm}", "--out", "/dev/full/x.png"], 2, "cannot write /dev/full/x.png"),
+        case(&["render", "{arm}", "--out", "{dir}/full.svg"], 1, "full.svg: No space left on device"),
         case(&["render", "{arm}"], 2, "--out <FILE>"),
         case(&["render", "{arm}", "--out", ""], 2, "a value is required for '--out <FILE>'"),
         case(&["render", "{arm}", "--view", "up", "--out", "{dir}/a.svg"], 2, "invalid value 'up'"),
@@ -648,8 +649,9 @@ const COMMANDS: [&str; 8] = [
 #[test]
 fn every_hostile_input_gets_its_exit_code_and_words() {
     let dir = common::scratch_dir("hostile");
-    // An --out that is a directory.
+    // An --out that is a directory, and one on a full disk.
     std::fs::create_dir_all(dir.join("taken.svg")).unwrap();
+    std::os::unix::fs::symlink("/dev/full", dir.join("full.svg")).unwrap();
     let table = cases();
     assert!(table.len() >= 150, "{} cases", table.len());
     for command in COMMANDS {
