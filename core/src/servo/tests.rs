@@ -1,0 +1,209 @@
+//! Unit tests of the servo mapping: ticks from angles and back, which specs and maps may
+//! exist, and the goal shaper's limits, steps and easing in.
+
+use super::*;
+
+fn sid(id: u8) -> ServoId {
+    ServoId::new(id).unwrap()
+}
+
+fn spec_with(direction: Direction, zero: f32, min: f32, max: f32) -> Result<ServoSpec, ServoError> {
+    ServoSpec::new(
+        sid(11),
+        ModelNumber(1020),
+        NodeIndex(0),
+        RotationAxis::Z,
+        direction,
+        zero,
+        min,
+        max,
+    )
+}
+
+fn spec() -> ServoSpec {
+    spec_with(Direction::Normal, -180.0, -90.0, 90.0).unwrap()
+}
+
+#[test]
+fn ticks_and_angles() {
+    let s = spec();
+    assert_eq!(s.ticks_for_angle(0.0), Ticks(2048));
+    assert_eq!(s.ticks_for_angle(90.0), Ticks(3072));
+    assert_eq!(s.angle_for_ticks(Ticks(1024)), -90.0);
+    let r = spec_with(Direction::Reversed, 180.0, -90.0, 90.0).unwrap();
+    assert_eq!(r.ticks_for_angle(0.0), Ticks(2048));
+    assert_eq!(r.ticks_for_angle(90.0), Ticks(1024));
+    assert_eq!(
+        r.limit_ticks(),
+        TickRange {
+            min: Ticks(1024),
+            max: Ticks(3072)
+        }
+    );
+}
+
+#[test]
+fn rounding_matches_roundf() {
+    for v in [
+        0.0f32,
+        0.49999997,
+        0.5,
+        1.5,
+        2.5,
+        -0.5,
+        -1.5,
+        -0.49999997,
+        8388607.5,
+        8388608.0,
+        1e10,
+        -1e10,
+        3e9,
+        -3e9,
+    ] {
+        let want = libm::roundf(v);
+        let want = if want >= i32::MAX as f32 {
+            i32::MAX
+        } else if want <= i32::MIN as f32 {
+            i32::MIN
+        } else {
+            want as i32
+        };
+        assert_eq!(round_to_i32(v), want, "{v}");
+    }
+    assert_eq!(round_to_i32(f32::NAN), 0);
+}
+
+#[test]
+fn goals_are_clamped_to_limits() {
+    let s = spec();
+    assert_eq!(s.goal_ticks(120.0), Some(Ticks(3072)));
+    assert_eq!(s.goal_ticks(-1e30), Some(Ticks(1024)));
+    assert_eq!(s.goal_ticks(f32::INFINITY), None);
+    assert_eq!(s.goal_ticks(f32::NEG_INFINITY), None);
+    assert_eq!(s.goal_ticks(f32::NAN), None);
+}
+
+#[test]
+fn only_valid_specs_exist() {
+    assert!(matches!(
+        spec_with(Direction::Normal, -180.0, 10.0, 0.0),
+        Err(ServoError::MinAboveMax { .. })
+    ));
+    assert!(matches!(
+        spec_with(Direction::Normal, -180.0, -90.0, 180.0),
+        Err(ServoError::LimitOutsideRange {
+            limit: Limit::Max,
+            ..
+        })
+    ));
+    assert!(matches!(
+        spec_with(Direction::Normal, 1e30, -90.0, 90.0),
+        Err(ServoError::LimitOutsideRange {
+            limit: Limit::Min,
+            ticks: Ticks(i32::MIN),
+            ..
+        })
+    ));
+    assert!(matches!(
+        spec_with(Direction::Normal, -180.0, f32::NAN, 90.0),
+        Err(ServoError::NotFinite { .. })
+    ));
+    assert!(matches!(
+        spec_with(Direction::Normal, f32::INFINITY, 0.0, 0.0),
+        Err(ServoError::NotFinite { .. })
+    ));
+    assert_eq!(
+        ServoSpec::new(
+            ServoId::BROADCAST,
+            ModelNumber(1020),
+            NodeIndex(0),
+            RotationAxis::Z,
+            Direction::Normal,
+            -180.0,
+            0.0,
+            0.0
+        ),
+        Err(ServoError::BroadcastId)
+    );
+}
+
+#[test]
+fn maps_check_ids_joints_and_capacity() {
+    let mut m = ServoMap::<1>::new();
+    m.push(spec(), 1).unwrap();
+    assert_eq!(
+        m.push(spec(), 1),
+        Err(ServoError::DuplicateId { id: sid(11) })
+    );
+    let other = ServoSpec {
+        id: sid(12),
+        ..spec()
+    };
+    assert_eq!(m.push(other, 1), Err(ServoError::Capacity { capacity: 1 }));
+    let far = ServoSpec {
+        joint: NodeIndex(3),
+        ..spec()
+    };
+    assert_eq!(
+        ServoMap::<2>::from_specs(&[far], 2),
+        Err(ServoError::JointOutOfRange {
+            id: sid(11),
+            joint: NodeIndex(3)
+        })
+    );
+    assert_eq!(m.position(sid(11)), Some(0));
+    assert_eq!(m.get(1), None);
+}
+
+#[test]
+fn shaper_limits_steps_and_holds_on_non_finite_angles() {
+    let s = spec();
+    let mut g = GoalShaper::<1>::new(Some(100));
+    assert_eq!(g.shape(0, &s, 0.0), (Ticks(2048), GoalFlags::default()));
+    let (t, f) = g.shape(0, &s, 90.0);
+    assert_eq!(t, Ticks(2148));
+    assert!(f.slewed && !f.limited);
+    for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+        let (t, f) = g.shape(0, &s, bad);
+        assert_eq!(t, Ticks(2148));
+        assert!(f.held);
+    }
+    let (t, f) = g.shape(0, &s, -1000.0);
+    assert_eq!(t, Ticks(2048));
+    assert!(f.limited && f.slewed);
+}
+
+#[test]
+fn a_start_outside_the_limits_eases_in_one_step_a_frame() {
+    let s = spec(); // limits 1024..=3072
+    let mut g = GoalShaper::<1>::new(Some(50));
+    g.start_from(&[Ticks(300)]);
+    let mut last = Ticks(300);
+    let mut frames = 0;
+    loop {
+        let (t, f) = g.shape(0, &s, 0.0);
+        assert!(t.distance(last) <= 50, "{last} -> {t}");
+        assert_eq!(f.outside, !s.limit_ticks().contains(t));
+        last = t;
+        frames += 1;
+        if t == Ticks(2048) {
+            break;
+        }
+    }
+    // 1748 ticks at 50 a frame.
+    assert_eq!(frames, 35);
+}
+
+#[test]
+fn a_huge_step_never_overflows() {
+    let s = spec();
+    let mut g = GoalShaper::<1>::new(Some(u32::MAX));
+    g.start_from(&[Ticks(i32::MAX)]);
+    assert_eq!(g.shape(0, &s, 0.0).0, Ticks(2048));
+    // i32::MAX ticks (the step saturates there) from i32::MIN falls one short of 0.
+    g.start_from(&[Ticks(i32::MIN)]);
+    assert_eq!(g.shape(0, &s, 0.0).0, Ticks(-1));
+    let mut g = GoalShaper::<1>::new(Some(1));
+    g.start_from(&[Ticks(i32::MIN)]);
+    assert_eq!(g.shape(0, &s, 0.0).0, Ticks(i32::MIN + 1));
+}
