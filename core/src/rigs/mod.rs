@@ -4,10 +4,11 @@
 //! built from them at compile time: its hierarchy, pose pool, servo map, clip pool and the
 //! [`crate::playback::RigRef`] that playback reads.
 //!
-//! The modules are generated at build time from the crate's rig files, `rigs/*.toml`
-//! (`build.rs` reads them with the host's rig-file semantics), so a rig's numbers live in
-//! its file alone: edit the file and the built-in rig follows. The workspace's top-level
-//! `rigs/` links to the same files, which is what `armature play rigs/...` reads.
+//! The modules are generated at build time from the crate's rig files, `rigs/*.toml` (the
+//! build script, `build/`, reads them with the host's rig-file semantics), so a rig's
+//! numbers live in its file alone: edit the file and the built-in rig follows. The
+//! workspace's top-level `rigs/` links to the same files, which is what
+//! `armature play rigs/...` reads.
 
 pub mod humanoid;
 pub mod openmanipulator_x;
