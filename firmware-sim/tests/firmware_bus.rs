@@ -1,4 +1,4 @@
-//! The firmware's bus (`firmware/src/bus.rs`, plain core code) compiled for the host and
+//! The firmware's bus (`firmware/src/bus/`, plain core code) compiled for the host and
 //! driven through core's `ServoBus` trait over a scripted port: a line whose replies arrive
 //! at chosen microseconds, and a clock that moves only when the bus reads or waits on it.
 //! Complete rounds in any chunking, silence, late, duplicate, foreign and malformed replies,
@@ -9,7 +9,7 @@
 
 mod support;
 
-#[path = "../firmware/src/bus.rs"]
+#[path = "../firmware/src/bus/mod.rs"]
 #[allow(dead_code)]
 mod bus;
 

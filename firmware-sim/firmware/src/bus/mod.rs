@@ -1,7 +1,7 @@
 //! The firmware's side of core's bus boundary: [`Bus`] implements
 //! [`ServoBus`](armature_core::dynamixel::bus::ServoBus) over a byte [`Port`] (UART0 and
 //! SysTick on the board, a scripted double in the host tests), in core's terms only (no
-//! board, no `unsafe`), so the host tests compile this file and drive every method.
+//! board, no `unsafe`), so the host tests compile this module and drive every method.
 //!
 //! What streams never waits. [`ServoBus::write_goals`] encodes one Sync Write with core's
 //! codec and sends it; [`ServoBus::request_present`] sends a Sync Read of Present Position
@@ -10,9 +10,10 @@
 //! no longer than told, on the port's microsecond clock. A request still short of replies
 //! [`Bus::set_reply_timeout`] ticks (SysTick periods: emulated or real time) after it went
 //! out is closed by the next poll: its missing servos read
-//! [`ReadFault::Timeout`], or [`ReadFault::Corrupt`] when a garbled frame came in their place,
-//! and the receiver is told the line went quiet so a cut-off reply cannot swallow the next
-//! one. The tick loop polls at the start of every tick, so replies are parsed as they come;
+//! [`ReadFault::Timeout`](core_bus::ReadFault::Timeout), or
+//! [`ReadFault::Corrupt`](core_bus::ReadFault::Corrupt) when a garbled frame came in their
+//! place, and the receiver is told the line went quiet so a cut-off reply cannot swallow the
+//! next one. The tick loop polls at the start of every tick, so replies are parsed as they come;
 //! with QEMU's `-serial file:` nobody answers and every request times out.
 //!
 //! Ping, read and write are acknowledged exchanges for start-up: the instruction goes out
@@ -25,16 +26,26 @@
 //! length asked, or an instruction (a half-duplex echo) is counted as unexpected and
 //! otherwise ignored. [`Feedback`] keeps what the readings said: each servo's last position
 //! and the largest |goal - present| against the goals of the request's tick.
+//!
+//! This file is the bus itself: its constants, the port, errors, counts and the
+//! `ServoBus` methods. What an open request waits for, and which replies answer it, is
+//! [`request`]; what the application keeps of the readings is [`feedback`].
 
-use armature_core::dynamixel::bus::{
-    self as core_bus, BusErrorKind, Micros, ReadFault, Reading, ServoBus,
-};
+mod feedback;
+mod request;
+
+pub use feedback::Feedback;
+// `bus::Known` as before the split, though nothing names it yet (code takes it from
+// `Feedback::known`), so the import is allowed to go unused.
+#[allow(unused_imports)]
+pub use feedback::Known;
+
+use armature_core::dynamixel::bus::{self as core_bus, BusErrorKind, Micros, Reading, ServoBus};
 use armature_core::dynamixel::control_table::{Address, PRESENT_POSITION};
-use armature_core::dynamixel::{
-    self, EncodeError, ErrorField, PingReply, Receiver, ServoId, StatusPacket,
-};
+use armature_core::dynamixel::{self, EncodeError, ErrorField, PingReply, Receiver, ServoId};
 use armature_core::rigs::openmanipulator_x as rig;
-use armature_core::servo::{TickRange, Ticks};
+use armature_core::servo::Ticks;
+use request::{Awaiting, OpenRead};
 
 /// Servos read: the rig's, in `rig::SERVOS` order. A request names at most this many.
 pub const SERVO_COUNT: usize = rig::SERVOS.len();
@@ -188,142 +199,6 @@ pub struct BusStats {
     /// reply was parsed (0: within the tick; the tick loop polls at the start of each tick,
     /// so 1 is the least a reply that crosses the wire can show there).
     pub reply_latency_max_ticks: u32,
-}
-
-/// A Sync Read of Present Position, from the request until a poll or close hands its
-/// readings over.
-#[derive(Clone, Copy, Debug)]
-struct OpenRead {
-    /// The servos asked, in order; slots past `len` hold the broadcast ID, which no reply
-    /// matches.
-    ids: [ServoId; SERVO_COUNT],
-    /// One per servo; slots past `len` are never pending.
-    readings: [Reading; SERVO_COUNT],
-    /// A frame failed its checks while this servo was the next to answer: if no good reply
-    /// comes, its answer was corrupted rather than missing.
-    garbled: [bool; SERVO_COUNT],
-    len: usize,
-    sent_tick: u32,
-    timeout_ticks: u32,
-}
-
-impl OpenRead {
-    fn new(ids: &[ServoId], sent_tick: u32, timeout_ticks: u32) -> OpenRead {
-        let mut read = OpenRead {
-            ids: [ServoId::BROADCAST; SERVO_COUNT],
-            readings: [Reading::Missed(ReadFault::Timeout); SERVO_COUNT],
-            garbled: [false; SERVO_COUNT],
-            len: ids.len().min(SERVO_COUNT),
-            sent_tick,
-            timeout_ticks,
-        };
-        for ((slot, reading), &id) in read.ids.iter_mut().zip(&mut read.readings).zip(ids) {
-            *slot = id;
-            *reading = Reading::Pending;
-        }
-        read
-    }
-
-    fn complete(&self) -> bool {
-        !self.readings.contains(&Reading::Pending)
-    }
-
-    /// Copies the readings out, the `i`-th servo's into `out[i]`.
-    fn copy_to(&self, out: &mut [Reading]) {
-        for (o, r) in out.iter_mut().zip(&self.readings).take(self.len) {
-            *o = *r;
-        }
-    }
-
-    /// Ends every pending reading; returns how many there were.
-    fn miss(&mut self) -> u32 {
-        let mut missing = 0;
-        for (r, &garbled) in self.readings.iter_mut().zip(&self.garbled) {
-            if *r == Reading::Pending {
-                *r = Reading::Missed(if garbled {
-                    ReadFault::Corrupt
-                } else {
-                    ReadFault::Timeout
-                });
-                missing += 1;
-            }
-        }
-        missing
-    }
-
-    /// A frame failed its checks: it stood in for the reply of the first servo still
-    /// pending that no bad frame has stood in for yet (servos answer a Sync Read in order).
-    fn garble(&mut self) {
-        let next = self
-            .readings
-            .iter()
-            .zip(&mut self.garbled)
-            .find(|(r, g)| **r == Reading::Pending && !**g);
-        if let Some((_, g)) = next {
-            *g = true;
-        }
-    }
-
-    /// Takes `status`, parsed at tick `tick`, as a servo's reply; false when it answers
-    /// nothing this read asked.
-    fn take(&mut self, status: StatusPacket<'_>, tick: u32, stats: &mut BusStats) -> bool {
-        let Some(i) = self.ids.iter().position(|&id| id == status.id) else {
-            return false;
-        };
-        let Some(slot) = self.readings.get_mut(i) else {
-            return false;
-        };
-        if *slot != Reading::Pending {
-            return false;
-        }
-        let mut taken = true;
-        *slot = if status.error.alert() || status.error.error().is_some() {
-            stats.status_errors = stats.status_errors.saturating_add(1);
-            Reading::Missed(ReadFault::Status(status.error))
-        } else if let &[a, b, c, d] = status.params {
-            stats.status_replies = stats.status_replies.saturating_add(1);
-            Reading::Position(Ticks(i32::from_le_bytes([a, b, c, d])))
-        } else {
-            // The servo answered, but not with a position: nothing else will come from it.
-            taken = false;
-            Reading::Missed(ReadFault::Corrupt)
-        };
-        if self.complete() {
-            stats.reads_complete = stats.reads_complete.saturating_add(1);
-            stats.reply_latency_max_ticks = stats
-                .reply_latency_max_ticks
-                .max(tick.wrapping_sub(self.sent_tick));
-        }
-        taken
-    }
-}
-
-/// What an acknowledged exchange waits for: one status from `id` whose data fills `data`.
-struct Awaiting<'d> {
-    id: ServoId,
-    data: &'d mut [u8],
-    outcome: Option<Result<(), Error>>,
-    garbled: bool,
-}
-
-impl Awaiting<'_> {
-    /// Takes `status` as the answer; false when it is not the one awaited.
-    fn take(&mut self, status: StatusPacket<'_>) -> bool {
-        if self.outcome.is_some() || status.id != self.id {
-            return false;
-        }
-        self.outcome = Some(if status.error.alert() || status.error.error().is_some() {
-            Err(Error::Status(self.id, status.error))
-        } else if status.params.len() != self.data.len() {
-            Err(Error::Corrupt(self.id))
-        } else {
-            for (d, b) in self.data.iter_mut().zip(status.params) {
-                *d = *b;
-            }
-            Ok(())
-        });
-        true
-    }
 }
 
 /// Core's [`ServoBus`] over a [`Port`]; lives in a `static` (see `main.rs`).
@@ -600,135 +475,5 @@ impl<P: Port> ServoBus for Bus<P> {
             read.copy_to(readings);
         }
         Ok(())
-    }
-}
-
-/// What the application keeps of the Sync Reads of every servo ([`IDS`], in that order):
-/// the readings of the open one, each servo's last position, and the tracking error.
-#[derive(Clone, Copy, Debug)]
-pub struct Feedback {
-    readings: [Reading; SERVO_COUNT],
-    /// The goals sent in the request's tick (`None` before any goal: nothing to track).
-    goals: Option<[Ticks; SERVO_COUNT]>,
-    open: bool,
-    present: [Option<Ticks>; SERVO_COUNT],
-    tracking_error_max: u32,
-}
-
-impl Feedback {
-    /// Nothing asked, nothing known.
-    pub const fn new() -> Feedback {
-        Feedback {
-            readings: [Reading::Pending; SERVO_COUNT],
-            goals: None,
-            open: false,
-            present: [None; SERVO_COUNT],
-            tracking_error_max: 0,
-        }
-    }
-
-    /// Requests every servo's present position on `bus`; the replies are compared with
-    /// `goals`, the goals just sent.
-    pub fn request<B: ServoBus>(
-        &mut self,
-        bus: &mut B,
-        goals: Option<&[Ticks; SERVO_COUNT]>,
-    ) -> Result<(), B::Error> {
-        bus.request_present(&IDS)?;
-        self.readings = [Reading::Pending; SERVO_COUNT];
-        self.goals = goals.copied();
-        self.open = true;
-        Ok(())
-    }
-
-    /// Takes what has arrived on `bus` without waiting (and, with no read open, lets it
-    /// parse and count what the line brought); true once the read has closed.
-    pub fn poll<B: ServoBus>(&mut self, bus: &mut B) -> Result<bool, B::Error> {
-        let done = bus.poll_present(&mut self.readings, Micros::ZERO)?;
-        self.take(done);
-        Ok(done)
-    }
-
-    /// Closes the open read now (what has not come is missed).
-    pub fn close<B: ServoBus>(&mut self, bus: &mut B) -> Result<(), B::Error> {
-        bus.close_present(&mut self.readings)?;
-        self.take(true);
-        Ok(())
-    }
-
-    fn take(&mut self, done: bool) {
-        if !self.open {
-            return;
-        }
-        for (i, r) in self.readings.iter().enumerate() {
-            let Some(t) = r.position() else { continue };
-            if let Some(p) = self.present.get_mut(i) {
-                *p = Some(t);
-            }
-            if let Some(goal) = self.goals.as_ref().and_then(|g| g.get(i)) {
-                self.tracking_error_max = self.tracking_error_max.max(goal.0.abs_diff(t.0));
-            }
-        }
-        self.open = !done;
-    }
-
-    /// What the last read says about where the servos stand: the positions within `range`
-    /// (outside it, a servo in another mode or a bad reading, which the player would refuse
-    /// as a start), `fallback`'s for the rest.
-    pub fn known(&self, fallback: [Ticks; SERVO_COUNT], range: TickRange) -> Known {
-        let mut known = Known {
-            start: fallback,
-            ids: [ServoId::BROADCAST; SERVO_COUNT],
-            at: fallback,
-            len: 0,
-        };
-        for ((&id, reading), slot) in IDS.iter().zip(&self.readings).zip(&mut known.start) {
-            let position = reading.position().filter(|&t| range.contains(t));
-            if let (Some(t), Some(i), Some(a)) = (
-                position,
-                known.ids.get_mut(known.len),
-                known.at.get_mut(known.len),
-            ) {
-                *slot = t;
-                *i = id;
-                *a = t;
-                known.len += 1;
-            }
-        }
-        known
-    }
-
-    /// The last Present Position each servo reported (`None` before its first), whatever
-    /// its value.
-    pub fn present(&self) -> &[Option<Ticks>; SERVO_COUNT] {
-        &self.present
-    }
-
-    /// The largest |goal - present position| over every position read, ticks, the goal
-    /// being the one sent in the request's tick.
-    pub fn tracking_error_max(&self) -> u32 {
-        self.tracking_error_max
-    }
-}
-
-/// Where the servos stand, as a read said (see [`Feedback::known`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Known {
-    /// Each servo's start, in [`IDS`] order: its position when known, else the fallback's.
-    pub start: [Ticks; SERVO_COUNT],
-    ids: [ServoId; SERVO_COUNT],
-    at: [Ticks; SERVO_COUNT],
-    len: usize,
-}
-
-impl Known {
-    /// The servos whose position is known, in [`IDS`] order.
-    pub fn ids(&self) -> &[ServoId] {
-        self.ids.get(..self.len).unwrap_or(&[])
-    }
-
-    /// Their positions, one per servo of [`Known::ids`].
-    pub fn positions(&self) -> &[Ticks] {
-        self.at.get(..self.len).unwrap_or(&[])
     }
 }
