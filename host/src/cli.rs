@@ -235,7 +235,7 @@ pub struct Cli {
 pub enum Command {
     /// Stream a clip to the servos of a rig.
     #[command(
-        after_help = "Examples:\n  armature play rigs/openmanipulator-x.toml                 # virtual servos\n  armature play rigs/openmanipulator-x.toml --clip wave --loops 3 --port /dev/ttyUSB0\n  armature play rigs/humanoid.toml --interp step --duration 5 --log run.csv\n\nBefore streaming, every servo of the rig is pinged, its model and operating mode \
+        after_help = "Examples:\n  armature play rigs/openmanipulator-x.toml                 # virtual servos\n  armature play rigs/openmanipulator-x.toml --clip wave --loops 3 --port /dev/ttyUSB0\n  armature play rigs/humanoid.toml --interp step --duration 5 --read-every 0 --log run.csv\n\nBefore streaming, every servo of the rig is pinged, its model and operating mode \
 checked and its present position read; Goal Position is set to it, then torque is enabled, \
 so nothing moves then. A servo outside its joint limits is eased in at max_step_ticks per \
 frame (or refused with --refuse-outside-limits). Goals are clamped to each joint's limits \

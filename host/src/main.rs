@@ -231,6 +231,9 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
         cli::number(rate)
     ))?;
     let present = stream::check_servos(&mut bus, &rig).map_err(Failure::run)?;
+    let delays = stream::return_delays_us(&mut bus, &rig).map_err(Failure::run)?;
+    stream::check_wire(rig.servo_map.len(), baud, rate, a.read_every, &delays)
+        .map_err(Failure::input)?;
     let outside = stream::outside_limits(&rig, &present).map_err(Failure::run)?;
     if a.refuse_outside_limits && !outside.is_empty() {
         return Err(Failure::run(stream::StreamError::OutsideLimits(outside)));

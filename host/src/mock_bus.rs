@@ -176,6 +176,8 @@ impl MockBus {
     }
 }
 
+/// The alert bit as a ping reports it (reads and writes carry on regardless, as the trait
+/// says).
 fn alert_of(s: &MockServo) -> Result<(), BusError> {
     if s.hardware.is_empty() {
         Ok(())
@@ -194,6 +196,7 @@ impl ServoBus for MockBus {
 
     fn ping(&mut self, id: ServoId) -> Result<PingReply, BusError> {
         let s = self.answering(id)?;
+        alert_of(s)?;
         Ok(PingReply {
             model: s.model,
             firmware: 52,
@@ -209,9 +212,6 @@ impl ServoBus for MockBus {
             PRESENT_POSITION => s.present.0.to_le_bytes().to_vec(),
             _ => vec![0; data.len()],
         };
-        if address != HARDWARE_ERROR_STATUS {
-            alert_of(s)?;
-        }
         for (d, b) in data.iter_mut().zip(bytes) {
             *d = b;
         }
@@ -222,7 +222,16 @@ impl ServoBus for MockBus {
         let s = self.answering(id)?;
         if address == TORQUE_ENABLE {
             let on = data.first() == Some(&1);
-            alert_of(s)?;
+            // A servo shut down by a hardware error refuses torque on (Result Fail), as X-series
+            // servos do; torque off it carries out.
+            if on && !s.hardware.is_empty() {
+                return Err(BusError::Status {
+                    id,
+                    error: Some(armature_core::dynamixel::ErrorNumber::ResultFail),
+                    alert: true,
+                    hardware: Some(s.hardware),
+                });
+            }
             s.torque = on;
             self.events.push(MockEvent::Torque(id, on));
         }

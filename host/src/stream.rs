@@ -136,8 +136,11 @@ pub enum StreamError {
     #[error("cannot write to standard output")]
     Output(#[source] std::io::Error),
     /// The length asked for comes to more frames than one stream may plan.
-    #[error("{0} frames is more than one stream may send ({MAX_FRAMES}); ask for less")]
+    #[error("{} frames is more than one stream may send ({MAX_FRAMES}); ask for less", crate::rig::number(*.0))]
     TooLong(f64),
+    /// A frame is shorter than the time the bus needs on the wire for it.
+    #[error("{0}")]
+    TooFastForTheWire(String),
 }
 
 fn list_ids(ids: &[ServoId]) -> String {
@@ -304,6 +307,78 @@ pub fn enable_torque(bus: &mut Bus<'_>, rig: &Rig, present: &[Ticks]) -> Result<
         bus.set_torque(id, true)?;
     }
     Ok(())
+}
+
+/// Each servo's Return Delay Time (address 9, in units of 2 µs), in microseconds, map
+/// order: how long it waits before it answers.
+pub fn return_delays_us(bus: &mut Bus<'_>, rig: &Rig) -> Result<Vec<u32>, StreamError> {
+    let mut out = Vec::with_capacity(rig.servo_map.len());
+    for id in rig.servo_ids() {
+        let mut b = [0u8; 1];
+        bus.read(
+            id,
+            armature_core::dynamixel::control_table::RETURN_DELAY_TIME,
+            &mut b,
+        )?;
+        out.push(u32::from(b[0]) * 2);
+    }
+    Ok(out)
+}
+
+/// Time on the wire for `bytes` bytes at `baud` (ten bits a byte).
+fn wire(bytes: u64, baud: u32) -> Duration {
+    Duration::from_nanos(bytes * 10 * 1_000_000_000 / u64::from(baud.max(1)))
+}
+
+/// Checks that a frame leaves the bus the time it needs: the Sync Write of every goal, and,
+/// when reads are on, the Sync Read, each servo's return delay and its reply, before the
+/// next frame's Sync Write (on a half-duplex bus they cannot overlap). Says, when it does
+/// not fit, what rate would.
+pub fn check_wire(
+    servos: usize,
+    baud: u32,
+    rate_hz: f64,
+    read_every: u32,
+    return_delays_us: &[u32],
+) -> Result<(), StreamError> {
+    let n = servos as u64;
+    let write = wire(14 + 5 * n, baud);
+    let read = if read_every > 0 {
+        let delays: u64 = return_delays_us.iter().map(|&d| u64::from(d)).sum();
+        wire(14 + n, baud) + wire((11 + 4) * n, baud) + Duration::from_micros(delays)
+    } else {
+        Duration::ZERO
+    };
+    let needed = write + read;
+    let period = Duration::from_secs_f64(1.0 / rate_hz);
+    if needed <= period {
+        return Ok(());
+    }
+    let most = 1.0 / needed.as_secs_f64();
+    let what = if read_every > 0 {
+        format!(
+            "a Sync Write to {servos} servos and a Sync Read of them (their replies after \
+             return delays of {} µs in all) take {} µs on the wire at {baud} bps",
+            return_delays_us.iter().sum::<u32>(),
+            needed.as_micros()
+        )
+    } else {
+        format!(
+            "a Sync Write to {servos} servos takes {} µs on the wire at {baud} bps",
+            needed.as_micros()
+        )
+    };
+    let fix = if read_every > 0 {
+        ", or --read-every 0, or lower the servos' Return Delay Time (address 9)"
+    } else {
+        ""
+    };
+    Err(StreamError::TooFastForTheWire(format!(
+        "--rate {} Hz leaves {} µs a frame, but {what}: give --rate at most {}{fix}",
+        crate::rig::number(rate_hz),
+        period.as_micros(),
+        most.floor().max(0.1)
+    )))
 }
 
 /// What the exit policy did.

@@ -14,7 +14,11 @@
 //!
 //! # For implementers
 //! - [`ServoBus::ping`], [`ServoBus::read`] and [`ServoBus::write`] are acknowledged: `Ok`
-//!   means the servo answered. They may retry; they block for as long as that takes.
+//!   means the servo answered and carried the instruction out. They may retry; they block
+//!   for as long as that takes. An answer whose only fault is the alert bit (a hardware
+//!   error latched) is `Ok` for a read or a write, whose data and effect are valid, and an
+//!   error of kind [`BusErrorKind::Status`] for a ping, which is how callers learn of it
+//!   before torque goes on.
 //! - [`ServoBus::write_goals`] is one Sync Write of Goal Position: no servo answers it, so
 //!   the only errors are the transport's.
 //! - [`ServoBus::request_present`] sends one Sync Read (or Fast Sync Read) of Present

@@ -256,13 +256,15 @@ impl ServoBus for SerialBus {
 
     fn read(&mut self, id: ServoId, address: Address, data: &mut [u8]) -> Result<(), BusError> {
         let len = u16::try_from(data.len()).unwrap_or(u16::MAX);
-        let (bytes, alert) = self.with_retries(id, |s| {
+        // An answer with the alert bit set still carries valid data (the e-Manual: the
+        // instruction was carried out); the alert is reported where it matters, by ping
+        // before torque on and by the present-position reads while streaming.
+        let bytes = self.with_retries(id, |s| {
             s.counters.bytes_written += 14;
             s.bus
                 .read(id.get(), address.0, len)
-                .map(|r| (r.data.to_vec(), r.alert))
+                .map(|r| r.data.to_vec())
         })?;
-        self.check_alert(id, alert)?;
         for (d, b) in data.iter_mut().zip(bytes) {
             *d = b;
         }
@@ -282,11 +284,13 @@ impl ServoBus for SerialBus {
     }
 
     fn write(&mut self, id: ServoId, address: Address, data: &[u8]) -> Result<(), BusError> {
-        let r = self.with_retries(id, |s| {
+        // As for reads: with the alert bit alone the write was carried out (torque off on an
+        // overheated servo does switch it off); a refusal comes as an error number.
+        self.with_retries(id, |s| {
             s.counters.bytes_written += 12 + data.len() as u64;
             s.bus.write(id.get(), address.0, data)
         })?;
-        self.check_alert(id, r.alert)
+        Ok(())
     }
 
     /// One Sync Write of Goal Position, encoded by core's codec (the one the firmware sends,

@@ -184,14 +184,15 @@ pub fn run_loop<B: Backend, E: EventSource>(
         }
         let next = frame + 1;
         let deadline = start + period.mul_f64(next as f64);
+        // Input is read at least once a frame, even when drawing overran the period: a slow
+        // machine must make the viewer late, never deaf.
+        let mut polled = false;
         loop {
-            let now = Instant::now();
-            let Some(left) = deadline
-                .checked_duration_since(now)
-                .filter(|d| !d.is_zero())
-            else {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() && polled {
                 break;
-            };
+            }
+            polled = true;
             match events.next_event(left)? {
                 Some(Event::Key(key)) => {
                     app.handle_key(key);
