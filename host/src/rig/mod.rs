@@ -1,0 +1,207 @@
+//! Rig files: one TOML file describes a rig (joints, base pose, channels, Euler order, angle
+//! unit, key poses, clips and the servo map) and loads into the fixed-capacity core types.
+//!
+//! Every mistake is a [`RigError`] naming the file, line and column and what is wrong; the
+//! CLI turns it into exit code 2. Nothing in here panics on any input.
+//!
+//! The core types refer to their hierarchy and keyframe pool by reference. A loaded rig lives
+//! for the rest of the process (one rig per run of the CLI), so those two are leaked to get
+//! `'static` references instead of making `Rig` self-referential.
+//!
+//! The work is split by job: `schema` is the file's shape as serde reads it, `load` parses
+//! it, turns spans into file:line:column and checks the header, joints and key poses,
+//! `clips` and `servos` check and build those sections, and `convert` holds the angle
+//! unit and the checks every number goes through.
+
+mod clips;
+mod convert;
+mod load;
+mod schema;
+mod servos;
+
+pub use convert::{number, AngleUnit};
+
+use armature_core::clip::{ClipIndex, ClipPool};
+use armature_core::dynamixel::control_table::{self as ct, Model};
+use armature_core::dynamixel::ServoId;
+use armature_core::hierarchy::Hierarchy;
+use armature_core::playback::RigRef;
+use armature_core::pool::{HierarchicalPosePool, PoseIndex};
+use armature_core::servo::{ServoMap, ServoSpec};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Most joints a rig may have.
+pub const MAX_JOINTS: usize = 48;
+/// Most hierarchical poses (the base pose and key poses).
+pub const MAX_POSES: usize = 32;
+/// Most keyframes over all clips.
+pub const MAX_KEYFRAMES: usize = 256;
+/// Most clips.
+pub const MAX_CLIPS: usize = 32;
+/// Most servos.
+pub const MAX_SERVOS: usize = 64;
+/// The name by which clips refer to the base pose (pose 0).
+pub const BASE_POSE_NAME: &str = "base";
+
+/// Why a rig file could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum RigError {
+    /// The file could not be read.
+    #[error("{path}: cannot read the rig file: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// The file is not a valid rig; the position is where the mistake is.
+    #[error("{path}:{line}:{column}: {message}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column (in characters).
+        column: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// One servo of a loaded rig as the host sees it: core's mapping, with its model and its
+/// joint's name looked up (a view over [`Rig::servo_map`], not a copy).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigServo<'r> {
+    /// The mapping (ID, joint, channel, direction, zero, limits), angles in degrees.
+    pub spec: &'r ServoSpec,
+    /// The servo's model.
+    pub model: &'static Model,
+    /// The joint's name.
+    pub joint_name: &'r str,
+}
+
+impl RigServo<'_> {
+    /// The bus ID.
+    pub fn id(&self) -> ServoId {
+        self.spec.id()
+    }
+}
+
+/// The core playback view of a host rig, at the host's capacities.
+pub type PlaybackRig<'r> = RigRef<'r, MAX_JOINTS, MAX_POSES, MAX_KEYFRAMES, MAX_CLIPS, MAX_SERVOS>;
+
+/// A rig loaded from a file (or a built-in one), ready to animate.
+pub struct Rig {
+    /// The rig's name.
+    pub name: String,
+    /// Where it came from (a path, or `built-in:NAME`).
+    pub source: PathBuf,
+    /// The unit of angles in its file (core works in degrees whatever this says).
+    pub angle_unit: AngleUnit,
+    /// The hierarchy (leaked: it lives for the rest of the process).
+    pub hierarchy: &'static Hierarchy<MAX_JOINTS>,
+    /// The pose pool: pose 0 the base pose, then the key poses in file order (boxed: at
+    /// full capacity it is about 150 KiB).
+    pub pool: Box<HierarchicalPosePool<'static, MAX_JOINTS, MAX_POSES>>,
+    /// Pose names by pool index; index 0 is [`BASE_POSE_NAME`].
+    pub pose_names: Vec<String>,
+    /// The clips over their keyframes.
+    pub clips: ClipPool<'static, MAX_KEYFRAMES, MAX_CLIPS>,
+    /// The servos in file order.
+    pub servo_map: ServoMap<MAX_SERVOS>,
+    /// Bus rate, bits per second.
+    pub baud: u32,
+    /// Largest change of a goal between two frames, ticks (`None`: unlimited).
+    pub max_step_ticks: Option<u32>,
+}
+
+impl fmt::Debug for Rig {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Rig")
+            .field("name", &self.name)
+            .field("source", &self.source)
+            .field("joints", &self.hierarchy.count())
+            .field("poses", &self.pose_names)
+            .field("clips", &self.clips.count())
+            .field("servos", &self.servo_map.len())
+            .finish()
+    }
+}
+
+impl Rig {
+    /// Reads and loads a rig file.
+    pub fn load(path: &Path) -> Result<Rig, RigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| RigError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Rig::from_toml(&text, path)
+    }
+
+    /// Loads a rig from TOML text; `path` names it in errors.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Rig, RigError> {
+        load::Loader { text, path }.load()
+    }
+
+    /// The pool index of the pose called `name` ("base" is pose 0).
+    pub fn pose_index(&self, name: &str) -> Option<PoseIndex> {
+        self.pose_names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| PoseIndex(i as u16))
+    }
+
+    /// The clip called `name`.
+    pub fn clip_index(&self, name: &str) -> Option<ClipIndex> {
+        self.clips.index_of(name)
+    }
+
+    /// The names of all clips, in file order.
+    pub fn clip_names(&self) -> Vec<String> {
+        self.clips
+            .clips()
+            .iter()
+            .map(|c| c.name().as_str().to_string())
+            .collect()
+    }
+
+    /// The servos in file order, each with its model and joint name.
+    pub fn servos(&self) -> impl ExactSizeIterator<Item = RigServo<'_>> + '_ {
+        let specs: Vec<&ServoSpec> = self.servo_map.iter().collect();
+        specs.into_iter().map(move |spec| RigServo {
+            spec,
+            // Every spec of a loaded rig was made from a known model; the fallback only
+            // keeps this total.
+            model: Model::from_number(spec.model_number()).unwrap_or(&ct::XM430_W350),
+            joint_name: self
+                .hierarchy
+                .node(spec.joint())
+                .map_or("?", |n| n.name.as_str()),
+        })
+    }
+
+    /// The servos' bus IDs, in file order.
+    pub fn servo_ids(&self) -> Vec<ServoId> {
+        self.servo_map.ids().collect()
+    }
+
+    /// What core's player reads of this rig.
+    pub fn playback(&self) -> PlaybackRig<'_> {
+        RigRef {
+            pool: &self.pool,
+            clips: &self.clips,
+            servos: &self.servo_map,
+            max_step_ticks: self.max_step_ticks,
+        }
+    }
+
+    /// The joint names, in hierarchy order.
+    pub fn joint_names(&self) -> Vec<String> {
+        self.hierarchy
+            .nodes()
+            .iter()
+            .map(|n| n.name.as_str().to_string())
+            .collect()
+    }
+}

@@ -1,0 +1,101 @@
+//! The shape of a rig file as serde reads it: one struct per TOML table, every value kept
+//! with its byte span so that a mistake found later can still be pinned to a line and
+//! column. Nothing here checks a value; that is the loader's job (`load.rs`).
+//!
+//! Unknown fields are refused everywhere (`deny_unknown_fields`): a misspelt key would
+//! otherwise be dropped without a word.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+/// The whole file.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RigFile {
+    pub name: Spanned<String>,
+    pub euler_order: Option<Spanned<String>>,
+    pub angle_unit: Option<Spanned<String>>,
+    pub bus: Option<BusFile>,
+    pub joints: Spanned<Vec<JointFile>>,
+    #[serde(default)]
+    pub key_poses: Vec<KeyPoseFile>,
+    #[serde(default)]
+    pub clips: Vec<ClipFile>,
+    #[serde(default)]
+    pub servos: Vec<ServoFile>,
+}
+
+/// `[bus]`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct BusFile {
+    pub baud: Option<Spanned<i64>>,
+    pub max_step_ticks: Option<Spanned<i64>>,
+}
+
+/// A `[x, y, z]` triple.
+pub(super) type Vec3File = Spanned<[f64; 3]>;
+
+/// One `[[joints]]` entry.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct JointFile {
+    pub name: Spanned<String>,
+    pub parent: Option<Spanned<String>>,
+    pub rotate: Option<Vec3File>,
+    pub scale: Option<Vec3File>,
+    pub translate: Option<Vec3File>,
+    #[serde(default)]
+    pub channels: Vec<Spanned<String>>,
+}
+
+/// One `[[key_poses]]` entry.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct KeyPoseFile {
+    pub name: Spanned<String>,
+    #[serde(default)]
+    pub joints: BTreeMap<Spanned<String>, KeyJointFile>,
+}
+
+/// What one key pose does to one joint (deltas on its base pose).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct KeyJointFile {
+    pub rotate: Option<Vec3File>,
+    pub scale: Option<Vec3File>,
+    pub translate: Option<Vec3File>,
+}
+
+/// One `[[clips]]` entry.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ClipFile {
+    pub name: Spanned<String>,
+    pub keyframes: Spanned<Vec<KeyframeFile>>,
+    pub forward: Option<Spanned<String>>,
+    pub reverse: Option<Spanned<String>>,
+}
+
+/// One keyframe of a clip.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct KeyframeFile {
+    pub pose: Spanned<String>,
+    pub duration: Spanned<f64>,
+}
+
+/// One `[[servos]]` entry.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ServoFile {
+    pub id: Spanned<i64>,
+    pub model: Spanned<String>,
+    pub joint: Spanned<String>,
+    pub channel: Spanned<String>,
+    pub direction: Option<Spanned<String>>,
+    pub zero_tick_angle: Spanned<f64>,
+    pub min: Spanned<f64>,
+    pub max: Spanned<f64>,
+}
