@@ -2,6 +2,7 @@
 //! mistake a rig file can hold is an error that names the file, line and column.
 
 use armature::rig::{Rig, RigError};
+use armature_core::clip::{ClipController, TerminusAction};
 use armature_core::hierarchy::Hierarchy;
 use armature_core::pool::{HierarchicalPosePool, PoseIndex};
 use armature_core::rigs::{humanoid, openmanipulator_x};
@@ -150,6 +151,113 @@ fn every_mistake_names_file_line_and_column() {
             .starts_with(&format!("bad.toml:{line}:{column}: ")));
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
+
+/// `play:` may name a clip defined further down, and two clips may play each other: the
+/// lab's terminus actions allow any clip.
+#[test]
+fn play_targets_may_come_later_and_form_a_cycle() {
+    let text = r#"
+name = "p"
+[[joints]]
+name = "a"
+channels = ["rotate_z"]
+[[key_poses]]
+name = "up"
+joints.a.rotate = [0, 0, 30]
+[[clips]]
+name = "first"
+forward = "play:wave"
+reverse = "play:first"
+keyframes = [{ pose = "base", duration = 1.0 }]
+[[clips]]
+name = "wave"
+forward = "play:first"
+keyframes = [{ pose = "up", duration = 0.5 }, { pose = "base", duration = 0.5 }]
+"#;
+    let rig = Rig::from_toml(text, Path::new("p.toml")).unwrap();
+    let first = rig.clip_index("first").unwrap();
+    let wave = rig.clip_index("wave").unwrap();
+    let clip = |i| rig.clips.clip(i).unwrap();
+    assert_eq!(clip(first).forward_terminus(), TerminusAction::Play(wave));
+    assert_eq!(clip(first).reverse_terminus(), TerminusAction::Play(first));
+    assert_eq!(clip(wave).forward_terminus(), TerminusAction::Play(first));
+    assert_eq!(clip(wave).reverse_terminus(), TerminusAction::Loop);
+
+    // Playback follows the cycle: past the end of "first" into "wave", and back.
+    let mut c = ClipController::new("t", &rig.clips, first).unwrap();
+    c.update(1.25).unwrap();
+    assert_eq!((c.clip_index(), c.clip_time_s()), (wave, 0.25));
+    c.update(1.0).unwrap();
+    assert_eq!((c.clip_index(), c.clip_time_s()), (first, 0.25));
+}
+
+/// Every number at the edge of its range loads: the bounds are inclusive and the README
+/// states them as they are.
+#[test]
+fn numbers_at_the_edges_of_their_ranges_load() {
+    let text = r#"
+name = "edges"
+[[joints]]
+name = "a"
+rotate = [36000, -36000, 0]
+scale = [1000, -0.001, 1]
+translate = [10000, -10000, 0]
+channels = ["rotate_z"]
+[[key_poses]]
+name = "k"
+joints.a.rotate = [0, 0, -36000]
+[[clips]]
+name = "c"
+keyframes = [{ pose = "base", duration = 0.001 }, { pose = "k", duration = 3600 }]
+[[servos]]
+id = 1
+model = "XL430-W250"
+joint = "a"
+channel = "rotate_z"
+zero_tick_angle = -36000
+min = -35900
+max = -35800
+"#;
+    let rig = Rig::from_toml(text, Path::new("edges.toml")).unwrap();
+    let base = rig.pool.base_pose().spatial_poses[0];
+    assert_eq!(base.rotation_deg, [36000.0, -36000.0, 0.0]);
+    assert_eq!(base.scale, [1000.0, -0.001, 1.0]);
+    assert_eq!(
+        rig.clips
+            .clip(rig.clip_index("c").unwrap())
+            .unwrap()
+            .duration_s(),
+        3600.001
+    );
+    // Just past each edge, the same file is refused.
+    for (from, to) in [
+        ("rotate = [36000,", "rotate = [36000.01,"),
+        ("scale = [1000,", "scale = [1000.5,"),
+        ("-0.001, 1]", "-0.0009, 1]"),
+        ("translate = [10000,", "translate = [10000.5,"),
+        ("duration = 0.001 }", "duration = 0.0009 }"),
+        ("duration = 3600 }", "duration = 3600.5 }"),
+        ("zero_tick_angle = -36000", "zero_tick_angle = -36001"),
+    ] {
+        let bad = text.replace(from, to);
+        assert_ne!(bad, text);
+        assert!(
+            Rig::from_toml(&bad, Path::new("edges.toml")).is_err(),
+            "{to}"
+        );
+    }
+}
+
+/// A `play:` target that exists nowhere is still refused, at the value.
+#[test]
+fn play_target_missing_everywhere_is_refused() {
+    let text = "name = \"p\"\n[[joints]]\nname = \"a\"\n[[clips]]\nname = \"c\"\nforward = \"play:nope\"\nkeyframes = [{ pose = \"base\", duration = 1 }]\n";
+    let err = Rig::from_toml(text, Path::new("p.toml")).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "p.toml:6:11: terminus action 'play:nope' names unknown clip 'nope'"
+    );
 }
 
 #[test]

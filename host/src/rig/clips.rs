@@ -9,7 +9,18 @@ use armature_core::clip::{
 };
 use armature_core::hierarchy::NAME_CAPACITY;
 use armature_core::pool::PoseIndex;
+use std::ops::Range;
 use toml::Spanned;
+
+/// One clip, checked: its keyframes and terminus actions, and its name's span for errors.
+pub(super) struct ClipPlan {
+    name: String,
+    span: Range<usize>,
+    first: KeyframeIndex,
+    last: KeyframeIndex,
+    forward: TerminusAction,
+    reverse: TerminusAction,
+}
 
 impl Loader<'_> {
     fn terminus(
@@ -45,11 +56,12 @@ impl Loader<'_> {
         }
     }
 
+    /// The keyframe pool (not leaked yet) and each clip's keyframes and terminus actions.
     pub(super) fn clips(
         &self,
         file: &RigFile,
         pose_names: &[String],
-    ) -> Result<ClipPool<'static, MAX_KEYFRAMES, MAX_CLIPS>, RigError> {
+    ) -> Result<(KeyframePool<MAX_KEYFRAMES>, Vec<ClipPlan>), RigError> {
         if file.clips.len() > MAX_CLIPS {
             return Err(self.err(
                 file.clips[MAX_CLIPS].name.span(),
@@ -62,7 +74,7 @@ impl Loader<'_> {
             .map(|c| c.name.get_ref().as_str())
             .collect();
         let mut keyframes = KeyframePool::<MAX_KEYFRAMES>::new();
-        let mut ranges = Vec::new();
+        let mut plans = Vec::with_capacity(file.clips.len());
         for (ci, clip) in file.clips.iter().enumerate() {
             let cname = clip.name.get_ref().as_str();
             if cname.is_empty() {
@@ -93,38 +105,41 @@ impl Loader<'_> {
                         format!("clip '{cname}': unknown key pose '{pname}'"),
                     )
                 })?;
-                let d = self.finite(&kf.duration, &format!("clip '{cname}': duration"))?;
-                if d <= 0.0 {
-                    return Err(self.err(
-                        kf.duration.span(),
-                        format!("clip '{cname}': keyframe duration must be above 0 s, not {d}"),
-                    ));
-                }
-                let d32 = self.to_f32(d, kf.duration.span(), "duration")?;
+                let d = self.duration(&kf.duration, &format!("clip '{cname}'"))?;
                 keyframes
-                    .push(d32, PoseIndex(pose as u16))
+                    .push(d, PoseIndex(pose as u16))
                     .map_err(|e| self.err(kf.duration.span(), format!("clip '{cname}': {e}")))?;
             }
-            let last = keyframes.count() - 1;
-            ranges.push((first, last));
+            plans.push(ClipPlan {
+                name: clip.name.get_ref().clone(),
+                span: clip.name.span(),
+                first: KeyframeIndex(first as u16),
+                last: KeyframeIndex((keyframes.count() - 1) as u16),
+                forward: self.terminus(clip.forward.as_ref(), &clip_names)?,
+                reverse: self.terminus(clip.reverse.as_ref(), &clip_names)?,
+            });
         }
-        let keyframes: &'static KeyframePool<MAX_KEYFRAMES> = Box::leak(Box::new(keyframes));
+        Ok((keyframes, plans))
+    }
+
+    /// The clip pool over the (leaked) keyframes. Every clip goes in first and the terminus
+    /// actions after: core's `push` only takes a `play:` target that already exists, and a
+    /// file may name a clip defined further down, or two clips may play each other.
+    pub(super) fn clip_pool(
+        &self,
+        keyframes: &'static KeyframePool<MAX_KEYFRAMES>,
+        plans: &[ClipPlan],
+    ) -> Result<ClipPool<'static, MAX_KEYFRAMES, MAX_CLIPS>, RigError> {
         let mut pool = ClipPool::new(keyframes);
-        for (clip, (first, last)) in file.clips.iter().zip(ranges) {
-            let fwd = self.terminus(clip.forward.as_ref(), &clip_names)?;
-            let rev = self.terminus(clip.reverse.as_ref(), &clip_names)?;
-            let spec = ClipSpec::new(
-                clip.name.get_ref(),
-                KeyframeIndex(first as u16),
-                KeyframeIndex(last as u16),
-            )
-            .with_terminus(fwd, rev);
-            pool.push(spec).map_err(|e| {
-                self.err(
-                    clip.name.span(),
-                    format!("clip '{}': {e}", clip.name.get_ref()),
-                )
-            })?;
+        let fail = |p: &ClipPlan, e| self.err(p.span.clone(), format!("clip '{}': {e}", p.name));
+        let mut indices = Vec::with_capacity(plans.len());
+        for p in plans {
+            let spec = ClipSpec::new(&p.name, p.first, p.last);
+            indices.push(pool.push(spec).map_err(|e| fail(p, e))?);
+        }
+        for (p, index) in plans.iter().zip(indices) {
+            pool.set_terminus_actions(index, p.forward, p.reverse)
+                .map_err(|e| fail(p, e))?;
         }
         Ok(pool)
     }

@@ -1,13 +1,15 @@
 //! The loader: parses the TOML text, turns byte spans into file:line:column, and checks
 //! the file section by section (the header, joints and key poses here; clips in `clips.rs`,
-//! servos in `servos.rs`) while it builds the core types.
+//! servos and the bus in `servos.rs`; numbers and the chain's reach in `convert.rs`).
+//!
+//! Checking comes first and building the borrowing core types last: the hierarchy and the
+//! keyframe pool have to be leaked for `'static` references, and a file that fails should
+//! not leak anything.
 
 use super::convert::AngleUnit;
 use super::schema::{JointFile, RigFile};
 use super::{Rig, RigError, BASE_POSE_NAME, MAX_JOINTS, MAX_POSES};
-use armature_core::dynamixel::control_table as ct;
 use armature_core::hierarchy::{Hierarchy, NodeIndex, NAME_CAPACITY};
-use armature_core::pool::{HierarchicalPosePool, PoseIndex};
 use armature_core::pose::{Channels, EulerOrder, SpatialPose};
 use std::collections::HashMap;
 use std::ops::Range;
@@ -19,9 +21,38 @@ pub(super) struct Loader<'a> {
     pub(super) path: &'a Path,
 }
 
-/// 1-based line and column (in characters) of a byte offset.
+/// The joints section, checked. The hierarchy is not leaked yet: that waits until the
+/// whole file has passed.
+pub(super) struct Joints {
+    pub(super) hierarchy: Hierarchy<MAX_JOINTS>,
+    /// Node by joint name.
+    pub(super) index: HashMap<String, NodeIndex>,
+    /// Each joint's channels, by node.
+    pub(super) channels: Vec<Channels>,
+    /// Each joint's base pose, by node (degrees).
+    pub(super) base: Vec<SpatialPose>,
+}
+
+/// One key pose, checked: the deltas it applies to the base pose.
+pub(super) struct KeyPose {
+    pub(super) moves: Vec<KeyMove>,
+}
+
+/// What a key pose does to one joint, with the span of the joint's key for errors.
+pub(super) struct KeyMove {
+    pub(super) node: NodeIndex,
+    pub(super) delta: SpatialPose,
+    pub(super) span: Range<usize>,
+}
+
+/// 1-based line (in characters) of a byte offset.
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
+    let mut offset = offset.min(text.len());
+    // A span from the parser always starts on a character; backing off keeps a stray one
+    // from landing on the wrong line.
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
     let before = text.get(..offset).unwrap_or(text);
     let line = before.matches('\n').count() + 1;
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
@@ -85,56 +116,25 @@ impl Loader<'_> {
             }
         };
 
-        let (hierarchy, joint_index, channels, base) = self.joints(&file, angle_unit)?;
-        let (pool, pose_names) = self.key_poses(
+        let joints = self.joints(&file, angle_unit)?;
+        let (pose_names, key_poses) = self.key_poses(&file, &joints, angle_unit)?;
+        self.check_reach(&file, &joints, &key_poses)?;
+        let (keyframes, clip_plans) = self.clips(&file, &pose_names)?;
+        let servo_map = self.servos(&file, &joints.index, &joints.channels, angle_unit)?;
+        let (baud, max_step_ticks) = self.bus(&file)?;
+
+        // Every check has passed; only now are the hierarchy and the keyframes leaked, so a
+        // file that fails to load leaks nothing (the fuzz test loads a million of them).
+        let hierarchy: &'static Hierarchy<MAX_JOINTS> = Box::leak(Box::new(joints.hierarchy));
+        let pool = self.pose_pool(
             &file,
             hierarchy,
-            &joint_index,
-            &channels,
-            &base,
+            &joints.channels,
+            &joints.base,
+            &key_poses,
             euler_order,
-            angle_unit,
         )?;
-        let clips = self.clips(&file, &pose_names)?;
-        let servo_map = self.servos(&file, &joint_index, &channels, angle_unit)?;
-
-        let baud = match file.bus.as_ref().and_then(|b| b.baud.as_ref()) {
-            None => 1_000_000,
-            Some(b) => {
-                let v = *b.get_ref();
-                match u32::try_from(v)
-                    .ok()
-                    .filter(|r| ct::baud_code(*r).is_some())
-                {
-                    Some(rate) => rate,
-                    None => {
-                        let rates: Vec<String> = (0..=7u8)
-                            .filter_map(ct::baud_rate)
-                            .map(|r| r.to_string())
-                            .collect();
-                        return Err(self.err(
-                            b.span(),
-                            format!(
-                                "baud rate {v} is not one Dynamixel X-series servos use ({})",
-                                rates.join(", ")
-                            ),
-                        ));
-                    }
-                }
-            }
-        };
-        let max_step_ticks = match file.bus.as_ref().and_then(|b| b.max_step_ticks.as_ref()) {
-            None => None,
-            Some(s) => {
-                let v = *s.get_ref();
-                if !(1..=4096).contains(&v) {
-                    return Err(
-                        self.err(s.span(), format!("max_step_ticks {v} is not in 1..=4096"))
-                    );
-                }
-                Some(v as u32)
-            }
-        };
+        let clips = self.clip_pool(Box::leak(Box::new(keyframes)), &clip_plans)?;
 
         Ok(Rig {
             name: file.name.into_inner(),
@@ -150,20 +150,7 @@ impl Loader<'_> {
         })
     }
 
-    #[allow(clippy::type_complexity)]
-    fn joints(
-        &self,
-        file: &RigFile,
-        unit: AngleUnit,
-    ) -> Result<
-        (
-            &'static Hierarchy<MAX_JOINTS>,
-            HashMap<String, NodeIndex>,
-            Vec<Channels>,
-            Vec<SpatialPose>,
-        ),
-        RigError,
-    > {
+    fn joints(&self, file: &RigFile, unit: AngleUnit) -> Result<Joints, RigError> {
         let joints = file.joints.get_ref();
         if joints.is_empty() {
             return Err(self.err(file.joints.span(), "a rig needs at least one joint"));
@@ -202,10 +189,12 @@ impl Loader<'_> {
             ));
         }
 
-        let mut hierarchy = Hierarchy::<MAX_JOINTS>::new();
-        let mut index = HashMap::new();
-        let mut channels = Vec::with_capacity(joints.len());
-        let mut base = Vec::with_capacity(joints.len());
+        let mut out = Joints {
+            hierarchy: Hierarchy::new(),
+            index: HashMap::new(),
+            channels: Vec::with_capacity(joints.len()),
+            base: Vec::with_capacity(joints.len()),
+        };
         for (i, j) in joints.iter().enumerate() {
             let name = j.name.get_ref().as_str();
             let parent = match &j.parent {
@@ -243,10 +232,11 @@ impl Loader<'_> {
                     }
                 }
             };
-            let node = hierarchy
+            let node = out
+                .hierarchy
                 .push(name, parent)
                 .map_err(|e| self.err(j.name.span(), format!("joint '{name}': {e}")))?;
-            index.insert(name.to_string(), node);
+            out.index.insert(name.to_string(), node);
 
             let mut ch = Channels::NONE;
             for c in &j.channels {
@@ -265,36 +255,17 @@ impl Loader<'_> {
                 })?;
                 ch = ch.union(flags);
             }
-            channels.push(ch);
-
-            let rot = match &j.rotate {
-                Some(v) => {
-                    let r = self.finite3(v, &format!("joint '{name}': rotate"))?;
-                    let deg = r.map(|x| unit.to_degrees(x));
-                    self.vec3_f32(deg, v.span(), &format!("joint '{name}': rotate"))?
-                }
-                None => [0.0; 3],
-            };
-            let scale = match &j.scale {
-                Some(v) => {
-                    let s = self.finite3(v, &format!("joint '{name}': scale"))?;
-                    if s.contains(&0.0) {
-                        return Err(self.err(v.span(), format!("joint '{name}': scale has a zero")));
-                    }
-                    self.vec3_f32(s, v.span(), &format!("joint '{name}': scale"))?
-                }
-                None => [1.0; 3],
-            };
-            let translate = match &j.translate {
-                Some(v) => {
-                    let t = self.finite3(v, &format!("joint '{name}': translate"))?;
-                    self.vec3_f32(t, v.span(), &format!("joint '{name}': translate"))?
-                }
-                None => [0.0; 3],
-            };
-            base.push(SpatialPose::new(rot, scale, translate));
+            out.channels.push(ch);
+            let what = format!("joint '{name}'");
+            out.base.push(self.spatial_pose(
+                j.rotate.as_ref(),
+                j.scale.as_ref(),
+                j.translate.as_ref(),
+                &what,
+                unit,
+            )?);
         }
-        Ok((Box::leak(Box::new(hierarchy)), index, channels, base))
+        Ok(out)
     }
 
     /// True when following parents from joint `from` reaches joint `target` (a cycle).
@@ -321,23 +292,13 @@ impl Loader<'_> {
         false
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// The key poses' names (index 0 the base pose's) and what each moves.
     fn key_poses(
         &self,
         file: &RigFile,
-        hierarchy: &'static Hierarchy<MAX_JOINTS>,
-        joint_index: &HashMap<String, NodeIndex>,
-        channels: &[Channels],
-        base: &[SpatialPose],
-        order: EulerOrder,
+        joints: &Joints,
         unit: AngleUnit,
-    ) -> Result<
-        (
-            Box<HierarchicalPosePool<'static, MAX_JOINTS, MAX_POSES>>,
-            Vec<String>,
-        ),
-        RigError,
-    > {
+    ) -> Result<(Vec<String>, Vec<KeyPose>), RigError> {
         let count = file.key_poses.len() + 1;
         if count > MAX_POSES {
             return Err(self.err(
@@ -349,20 +310,9 @@ impl Loader<'_> {
                 ),
             ));
         }
-        let mut pool = Box::new(
-            HierarchicalPosePool::new(hierarchy, count, order)
-                .map_err(|e| self.err(0..0, e.to_string()))?,
-        );
-        for (n, (b, c)) in base.iter().zip(channels).enumerate() {
-            let node = NodeIndex(n as u16);
-            let span = file.joints.get_ref()[n].name.span();
-            pool.set_channels(node, *c)
-                .map_err(|e| self.err(span.clone(), e.to_string()))?;
-            pool.set_spatial_pose(PoseIndex::BASE, node, *b)
-                .map_err(|e| self.err(span, e.to_string()))?;
-        }
         let mut names = vec![BASE_POSE_NAME.to_string()];
-        for (k, kp) in file.key_poses.iter().enumerate() {
+        let mut poses = Vec::with_capacity(file.key_poses.len());
+        for kp in &file.key_poses {
             let pname = kp.name.get_ref();
             if pname.is_empty() {
                 return Err(self.err(kp.name.span(), "key pose name is empty"));
@@ -376,43 +326,23 @@ impl Loader<'_> {
                 return Err(self.err(kp.name.span(), what));
             }
             names.push(pname.clone());
-            let pose = PoseIndex(k as u16 + 1);
+            let mut moves = Vec::with_capacity(kp.joints.len());
             for (jname, kj) in &kp.joints {
-                let node = *joint_index.get(jname.get_ref()).ok_or_else(|| {
+                let node = *joints.index.get(jname.get_ref()).ok_or_else(|| {
                     self.err(
                         jname.span(),
                         format!("key pose '{pname}': unknown joint '{}'", jname.get_ref()),
                     )
                 })?;
-                let what = |field: &str| {
-                    format!("key pose '{pname}', joint '{}': {field}", jname.get_ref())
-                };
-                let rot = match &kj.rotate {
-                    Some(v) => {
-                        let r = self.finite3(v, &what("rotate"))?;
-                        self.vec3_f32(r.map(|x| unit.to_degrees(x)), v.span(), &what("rotate"))?
-                    }
-                    None => [0.0; 3],
-                };
-                let scale = match &kj.scale {
-                    Some(v) => {
-                        let s = self.finite3(v, &what("scale"))?;
-                        if s.contains(&0.0) {
-                            return Err(self.err(v.span(), format!("{} has a zero", what("scale"))));
-                        }
-                        self.vec3_f32(s, v.span(), &what("scale"))?
-                    }
-                    None => [1.0; 3],
-                };
-                let translate = match &kj.translate {
-                    Some(v) => {
-                        let t = self.finite3(v, &what("translate"))?;
-                        self.vec3_f32(t, v.span(), &what("translate"))?
-                    }
-                    None => [0.0; 3],
-                };
-                let delta = SpatialPose::new(rot, scale, translate);
-                let ch = channels[node.get()];
+                let what = format!("key pose '{pname}', joint '{}'", jname.get_ref());
+                let delta = self.spatial_pose(
+                    kj.rotate.as_ref(),
+                    kj.scale.as_ref(),
+                    kj.translate.as_ref(),
+                    &what,
+                    unit,
+                )?;
+                let ch = joints.channels[node.get()];
                 if delta.masked(ch) != delta {
                     return Err(self.err(
                         jname.span(),
@@ -423,11 +353,15 @@ impl Loader<'_> {
                         ),
                     ));
                 }
-                pool.set_spatial_pose(pose, node, delta)
-                    .map_err(|e| self.err(jname.span(), e.to_string()))?;
+                moves.push(KeyMove {
+                    node,
+                    delta,
+                    span: jname.span(),
+                });
             }
+            poses.push(KeyPose { moves });
         }
-        Ok((pool, names))
+        Ok((names, poses))
     }
 }
 
@@ -443,5 +377,7 @@ mod tests {
         assert_eq!(line_column(t, 8), (3, 1));
         assert_eq!(line_column(t, 7), (2, 4));
         assert_eq!(line_column(t, 999), (3, 2));
+        // Inside the two bytes of 'é': the column of the 'é' itself, on its own line.
+        assert_eq!(line_column(t, 6), (2, 3));
     }
 }

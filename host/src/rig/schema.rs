@@ -34,8 +34,10 @@ pub(super) struct BusFile {
     pub max_step_ticks: Option<Spanned<i64>>,
 }
 
-/// A `[x, y, z]` triple.
-pub(super) type Vec3File = Spanned<[f64; 3]>;
+/// A `[x, y, z]` triple. Read as a list of any length rather than `[f64; 3]`: serde's
+/// fixed-size arrays stop after three elements and never look at a fourth, so
+/// `[0, 40, 0, 99]` would load as `[0, 40, 0]`. The loader checks the length.
+pub(super) type Vec3File = Spanned<Vec<f64>>;
 
 /// One `[[joints]]` entry.
 #[derive(Deserialize)]

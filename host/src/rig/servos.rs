@@ -1,5 +1,6 @@
-//! Servos: each `[[servos]]` entry checked (ID, model, joint, channel, direction, zero and
-//! limits against the model's tick range) and built into core's servo map.
+//! Servos and the bus: each `[[servos]]` entry checked (ID, model, joint, channel,
+//! direction, zero and limits against the model's tick range) and built into core's servo
+//! map, and the `[bus]` table's baud rate and step limit.
 
 use super::convert::{number, AngleUnit};
 use super::load::{one_of, Loader};
@@ -100,22 +101,23 @@ impl Loader<'_> {
                     ))
                 }
             };
-            let zero = self.finite(&s.zero_tick_angle, &format!("servo {raw}: zero_tick_angle"))?;
-            let min = self.finite(&s.min, &format!("servo {raw}: min"))?;
-            let max = self.finite(&s.max, &format!("servo {raw}: max"))?;
+            let (zero, zero_deg) = self.angle(
+                &s.zero_tick_angle,
+                &format!("servo {raw}: zero_tick_angle"),
+                unit,
+            )?;
+            let (min, min_deg) = self.angle(&s.min, &format!("servo {raw}: min"), unit)?;
+            let (max, max_deg) = self.angle(&s.max, &format!("servo {raw}: max"), unit)?;
             if min > max {
                 return Err(self.err(
                     s.min.span(),
-                    format!("servo {raw}: min limit {min} is above max limit {max}"),
+                    format!(
+                        "servo {raw}: min limit {} is above max limit {}",
+                        number(min),
+                        number(max)
+                    ),
                 ));
             }
-            let zero_deg = self.to_f32(
-                unit.to_degrees(zero),
-                s.zero_tick_angle.span(),
-                "zero_tick_angle",
-            )?;
-            let min_deg = self.to_f32(unit.to_degrees(min), s.min.span(), "min")?;
-            let max_deg = self.to_f32(unit.to_degrees(max), s.max.span(), "max")?;
             let range = TickRange::POSITION_MODE;
             let spec = ServoSpec::new(
                 id,
@@ -152,5 +154,47 @@ impl Loader<'_> {
                 .map_err(|e| self.err(s.id.span(), format!("servo {raw}: {e}")))?;
         }
         Ok(map)
+    }
+
+    /// The `[bus]` table: the baud rate (1 Mbps when absent) and the step limit.
+    pub(super) fn bus(&self, file: &RigFile) -> Result<(u32, Option<u32>), RigError> {
+        let baud = match file.bus.as_ref().and_then(|b| b.baud.as_ref()) {
+            None => 1_000_000,
+            Some(b) => {
+                let v = *b.get_ref();
+                match u32::try_from(v)
+                    .ok()
+                    .filter(|r| ct::baud_code(*r).is_some())
+                {
+                    Some(rate) => rate,
+                    None => {
+                        let rates: Vec<String> = (0..=7u8)
+                            .filter_map(ct::baud_rate)
+                            .map(|r| r.to_string())
+                            .collect();
+                        return Err(self.err(
+                            b.span(),
+                            format!(
+                                "baud rate {v} is not one Dynamixel X-series servos use ({})",
+                                rates.join(", ")
+                            ),
+                        ));
+                    }
+                }
+            }
+        };
+        let max_step_ticks = match file.bus.as_ref().and_then(|b| b.max_step_ticks.as_ref()) {
+            None => None,
+            Some(s) => {
+                let v = *s.get_ref();
+                if !(1..=4096).contains(&v) {
+                    return Err(
+                        self.err(s.span(), format!("max_step_ticks {v} is not in 1..=4096"))
+                    );
+                }
+                Some(v as u32)
+            }
+        };
+        Ok((baud, max_step_ticks))
     }
 }

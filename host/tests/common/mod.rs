@@ -138,7 +138,112 @@ pub fn mistakes() -> Vec<Case> {
             "does not animate rotate_x",
         ),
         case("bad baud rate", with("[bus]\nbaud = 12345\n"), 12, 8, "baud rate 12345"),
+        // Hostile numbers and shapes (issue 12).
+        case(
+            "four numbers for a rotation",
+            joint("rotate = [0, 40, 0, 99]"),
+            4,
+            10,
+            "rotate: 3 numbers expected, found 4",
+        ),
+        case("two numbers for a translation", joint("translate = [1, 2]"), 4, 13, "3 numbers expected, found 2"),
+        case("no numbers for a scale", joint("scale = []"), 4, 9, "3 numbers expected, found 0"),
+        case(
+            "four numbers in a key pose",
+            with("[[key_poses]]\nname = \"k\"\njoints.a.rotate = [0, 0, 1, 2]\n"),
+            13,
+            19,
+            "3 numbers expected, found 4",
+        ),
+        case(
+            "huge zero_tick_angle",
+            with(&servo_zero("1e30")),
+            16,
+            19,
+            "zero_tick_angle: 1e30 deg is outside ±36000 deg",
+        ),
+        case("huge limit", with(&servo("1", "XL430-W250", "1e300", "1e301")), 17, 7, "min: 1e300 deg is outside ±36000 deg"),
+        case(
+            "rotation past 100 turns",
+            joint("rotate = [0, 0, -36000.5]"),
+            4,
+            10,
+            "rotate: -36000.5 deg is outside ±36000 deg",
+        ),
+        case(
+            "radians past 100 turns",
+            "name = \"t\"\nangle_unit = \"rad\"\n[[joints]]\nname = \"a\"\nrotate = [700, 0, 0]\n",
+            5,
+            10,
+            "700 rad (40107.05 deg) is outside ±36000 deg",
+        ),
+        case(
+            "key pose rotation past 100 turns",
+            with("[[key_poses]]\nname = \"k\"\njoints.a.rotate = [0, 0, 4e4]\n"),
+            13,
+            19,
+            "key pose 'k', joint 'a': rotate: 40000 deg is outside",
+        ),
+        case(
+            "keyframe longer than an hour",
+            with("[[clips]]\nname = \"c\"\nkeyframes = [{ pose = \"base\", duration = 1e20 }]\n"),
+            13,
+            42,
+            "keyframe duration 1e20 s is longer than 3600 s",
+        ),
+        case(
+            "keyframe shorter than a millisecond",
+            with("[[clips]]\nname = \"c\"\nkeyframes = [{ pose = \"base\", duration = 1e-9 }]\n"),
+            13,
+            42,
+            "keyframe duration 1e-9 s is shorter than 0.001 s",
+        ),
+        case("huge translation", joint("translate = [3e38, 0, 0]"), 4, 13, "translate: 3e38 is outside ±10000"),
+        case("zero scale", joint("scale = [1, 0, 1]"), 4, 9, "scale: 0 is outside 0.001..=1000 in magnitude"),
+        case("huge scale", joint("scale = [1, -1e5, 1]"), 4, 9, "scale: -100000 is outside 0.001..=1000"),
+        case(
+            "key pose scale of zero",
+            "name = \"t\"\n[[joints]]\nname = \"a\"\nchannels = [\"scale_x\"]\n[[key_poses]]\nname = \"flat\"\njoints.a.scale = [0, 1, 1]\n",
+            7,
+            18,
+            "key pose 'flat', joint 'a': scale: 0 is outside",
+        ),
+        case(
+            "chain reaching past the bound",
+            "name = \"t\"\n[[joints]]\nname = \"a\"\nscale = [1000, 1000, 1000]\n[[joints]]\nname = \"b\"\nparent = \"a\"\nscale = [1000, 1000, 1000]\n[[joints]]\nname = \"c\"\nparent = \"b\"\ntranslate = [10, 0, 0]\n",
+            10,
+            8,
+            "joint 'c' could be 1e7 from the origin",
+        ),
+        case(
+            "scales multiplying past the bound",
+            "name = \"t\"\n[[joints]]\nname = \"a\"\nscale = [1000, 1, 1]\n[[joints]]\nname = \"b\"\nparent = \"a\"\nscale = [1000, 1, 1]\n[[joints]]\nname = \"c\"\nparent = \"b\"\nscale = [1, 1, -1000]\n",
+            10,
+            8,
+            "joint 'c': the scales along its chain multiply to as much as 1e9",
+        ),
+        case(
+            "a key pose's scale taking a chain past the bound",
+            "name = \"t\"\n[[joints]]\nname = \"a\"\nscale = [1000, 1000, 1000]\nchannels = [\"scale_xyz\"]\n[[joints]]\nname = \"b\"\nparent = \"a\"\ntranslate = [2, 0, 0]\n[[key_poses]]\nname = \"big\"\njoints.a.scale = [1000, 1000, 1000]\n",
+            7,
+            8,
+            "joint 'b' could be 2000000 from the origin",
+        ),
+        case("max_step_ticks of 0", with("[bus]\nmax_step_ticks = 0\n"), 12, 18, "max_step_ticks 0 is not in 1..=4096"),
+        case("huge servo ID", with(&servo("99999999999", "XL430-W250", "-90", "90")), 12, 6, "servo ID 99999999999 is out of range"),
     ]
+}
+
+/// One joint with `line` as its fourth line.
+fn joint(line: &str) -> String {
+    format!("name = \"t\"\n[[joints]]\nname = \"a\"\n{line}\n")
+}
+
+/// A servo on joint `a` whose zero_tick_angle is `zero`.
+fn servo_zero(zero: &str) -> String {
+    format!(
+        "[[servos]]\nid = 1\nmodel = \"XL430-W250\"\njoint = \"a\"\nchannel = \"rotate_z\"\nzero_tick_angle = {zero}\nmin = -90\nmax = 90\n"
+    )
 }
 
 /// A fresh, empty directory for one test's files.
