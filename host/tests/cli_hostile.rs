@@ -259,7 +259,9 @@ fn cases() -> Vec<Case> {
         case(&["play", "{arm}", "--port", "{port}", "--clip", "nope"], 2, "unknown clip 'nope'").arm_bus().untouched(),
         case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--log", "{dir}/no/such/run.csv"], 2, "cannot write the log").arm_bus().untouched(),
         case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--log", "{dir}"], 2, "Is a directory").arm_bus().untouched(),
-        case(&["play", "{rig}", "--port", "{port}", "--loops", "1"], 2, "frames is more than one stream may send")
+        // The loader bounds keyframes to an hour, so a clip can never plan more frames than
+        // a stream may send.
+        case(&["play", "{rig}", "--port", "{port}", "--loops", "1"], 2, "keyframe duration 1e20 s is longer than 3600 s")
             .rig(small_rig(&format!("{SERVO_1}{}", clip("{ pose = \"k\", duration = 1e20 }"))))
             .bus_of(&[1], "", Before::Nothing)
             .untouched(),
@@ -275,7 +277,7 @@ fn cases() -> Vec<Case> {
         case(&["play", "{arm}", "--port", "{port}", "--duration", "0.1", "--rate", "2000", "--read-every", "0"], 0, "done:").stdout().arm_bus().all_torque(1),
         case(&["play", "{rig}", "--port", "{port}", "--duration", "0.2"], 0, "done: 21 of 21 frames")
             .stdout()
-            .rig(small_rig(&format!("{SERVO_1}{}", clip("{ pose = \"k\", duration = 1e20 }"))))
+            .rig(small_rig(&format!("{SERVO_1}{}", clip("{ pose = \"k\", duration = 3600 }"))))
             .bus_of(&[1], "", Before::Nothing)
             .all_torque(1),
         case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2"], 1, "servos not found on the bus: 15")
@@ -327,7 +329,8 @@ fn cases() -> Vec<Case> {
         case(&["pose", "/nonexistent.toml"], 2, "/nonexistent.toml: cannot read the rig file"),
         case(&["pose", "{dir}"], 2, "cannot read the rig file: Is a directory"),
         case(&["pose", "{rig}", "--clip", "x", "--time", "0"], 2, "unknown clip 'x' (the rig has no clips)").rig(small_rig("")),
-        case(&["pose", "{rig}"], 2, "joint 'c': its object-space position overflows")
+        // The loader refuses the translation before forward kinematics could overflow.
+        case(&["pose", "{rig}"], 2, "joint 'b': translate: 3e38 is outside ±10000")
             .rig(overflowing_rig()),
         case(&["pose", "{rig}", "--key", "k"], 0, "rig t (Euler order xyz").stdout().rig(small_rig(SERVO_1)),
         // scan.
@@ -429,7 +432,7 @@ fn cases() -> Vec<Case> {
         case(&["render", "{arm}", "--out", ""], 2, "a value is required for '--out <FILE>'"),
         case(&["render", "{arm}", "--view", "up", "--out", "{dir}/a.svg"], 2, "invalid value 'up'"),
         case(&["render", "{arm}", "--names", "--names", "--out", "{dir}/a.svg"], 2, "cannot be used multiple times"),
-        case(&["render", "{rig}", "--out", "{dir}/huge.svg"], 2, "joint 'c': its object-space position overflows")
+        case(&["render", "{rig}", "--out", "{dir}/huge.svg"], 2, "joint 'b': translate: 3e38 is outside ±10000")
             .rig(overflowing_rig()),
         case(&["render", "{arm}", "--key", "reach_forward", "--out", "{dir}/ok.svg"], 0, "wrote ").stdout(),
         case(&["render", "{arm}", "--names", "--out", "{dir}/ünï.PNG"], 0, "ünï.PNG").stdout(),
