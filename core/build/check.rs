@@ -198,7 +198,13 @@ pub(crate) fn check(file: &RigFile) -> Result<Rig, String> {
         };
         channels.push(Channels { bits, expr });
         let what = format!("joint '{name}'");
-        base.push(pose(j.rotate, j.scale, j.translate, rad, &what)?);
+        base.push(pose(
+            j.rotate.map(|t| t.0),
+            j.scale.map(|t| t.0),
+            j.translate.map(|t| t.0),
+            rad,
+            &what,
+        )?);
         joints.push((name.clone(), parent));
     }
     let joint_index = |name: &str| joints.iter().position(|(n, _)| n == name);
@@ -226,7 +232,13 @@ pub(crate) fn check(file: &RigFile) -> Result<Rig, String> {
             let node = joint_index(jname)
                 .ok_or_else(|| format!("key pose '{pname}': unknown joint '{jname}'"))?;
             let what = format!("key pose '{pname}', joint '{jname}'");
-            let delta = pose(d.rotate, d.scale, d.translate, rad, &what)?;
+            let delta = pose(
+                d.rotate.map(|t| t.0),
+                d.scale.map(|t| t.0),
+                d.translate.map(|t| t.0),
+                rad,
+                &what,
+            )?;
             if outside_channels(&delta, channels[node].bits) {
                 return Err(format!(
                     "{what}: moves a component the joint's channels do not animate"

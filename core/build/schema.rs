@@ -6,6 +6,23 @@
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
+/// Three numbers, exactly: serde would take the first three of a longer array and drop the
+/// rest, which the host's loader refuses.
+#[derive(Clone, Copy, Deserialize)]
+#[serde(try_from = "Vec<f64>")]
+pub(crate) struct Triple(pub(crate) [f64; 3]);
+
+impl TryFrom<Vec<f64>> for Triple {
+    type Error = String;
+
+    fn try_from(v: Vec<f64>) -> Result<Triple, String> {
+        match v[..] {
+            [a, b, c] => Ok(Triple([a, b, c])),
+            _ => Err(format!("3 numbers expected, found {}", v.len())),
+        }
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RigFile {
@@ -34,9 +51,9 @@ pub(crate) struct Bus {
 pub(crate) struct Joint {
     pub(crate) name: String,
     pub(crate) parent: Option<String>,
-    pub(crate) rotate: Option<[f64; 3]>,
-    pub(crate) scale: Option<[f64; 3]>,
-    pub(crate) translate: Option<[f64; 3]>,
+    pub(crate) rotate: Option<Triple>,
+    pub(crate) scale: Option<Triple>,
+    pub(crate) translate: Option<Triple>,
     #[serde(default)]
     pub(crate) channels: Vec<String>,
 }
@@ -52,9 +69,9 @@ pub(crate) struct KeyPose {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Delta {
-    pub(crate) rotate: Option<[f64; 3]>,
-    pub(crate) scale: Option<[f64; 3]>,
-    pub(crate) translate: Option<[f64; 3]>,
+    pub(crate) rotate: Option<Triple>,
+    pub(crate) scale: Option<Triple>,
+    pub(crate) translate: Option<Triple>,
 }
 
 #[derive(Deserialize)]
