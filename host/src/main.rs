@@ -307,6 +307,19 @@ fn pose_choice(rig: &Rig, which: &cli::PoseSelect) -> Result<PoseChoice, Failure
         }
         _ => PoseChoice::Key(armature_core::pool::PoseIndex::BASE),
     })
+    .and_then(|choice| with_angles(rig, choice, &which.angles))
+}
+
+/// `--angles` on top of a pose choice.
+fn with_angles(rig: &Rig, choice: PoseChoice, angles: &[String]) -> Result<PoseChoice, Failure> {
+    if angles.is_empty() {
+        return Ok(choice);
+    }
+    let values = inspect::parse_values(rig, angles).map_err(Failure::input)?;
+    Ok(PoseChoice::Set {
+        on: Box::new(choice),
+        values,
+    })
 }
 
 fn pose(a: cli::PoseArgs) -> Result<u8, Failure> {
