@@ -249,6 +249,12 @@ redirected."
         after_help = "Examples:\n  armature render rigs/humanoid.toml --key arms_raised --out arms.png\n  armature render rigs/openmanipulator-x.toml --clip demo --time 2.5 --view side --names --out arm.svg"
     )]
     Render(RenderArgs),
+    /// Make a rig file from a robot description.
+    #[command(
+        subcommand,
+        after_help = "Example:\n  armature import urdf arm.urdf --out arm.toml --servo joint1=1:XL430-W250\n\nSee `armature import urdf --help`."
+    )]
+    Import(ImportCommand),
     /// Serve virtual Dynamixel servos on a pseudo-terminal (same options as armature-sim).
     #[command(
         after_help = "Example:\n  armature sim --ids 11,12,13,14,15 --model XM430-W350\n  # then, in another terminal, with the printed path:\n  armature scan --port /dev/pts/4"
@@ -442,6 +448,47 @@ pub struct ScanArgs {
     /// IDs to ping: a range "A-B" or a list "1,2,5", within 0..=252.
     #[arg(long, default_value = "0-252", value_name = "IDS")]
     pub ids: String,
+}
+
+/// What `armature import` reads.
+#[derive(Subcommand)]
+pub enum ImportCommand {
+    /// Import a URDF's kinematic tree as a rig file.
+    #[command(
+        after_help = "Examples:\n  armature import urdf koch.urdf --out rigs/koch.toml \\\n      --servo joint_1=1:XL430-W250 --servo joint_2=2:XL430-W250 --servo joint_3=3:XL330-M288\n  armature import urdf arm.urdf --out arm.toml --root base_link --tip tool0\n\nOne rig joint per URDF joint, named after it; fixed joints have no channels. Angles are \
+radians, and a channel's value is the URDF joint position, axis sign included, so \
+`armature pose RIG --angles JOINT=q,...` matches the URDF's forward kinematics. Each --servo \
+maps a revolute or continuous joint to a servo: tick 2048 at the URDF's zero, the direction \
+from the axis's sign, the limits from the URDF. Only the kinematics are read; meshes need not \
+exist. A malformed URDF, a floating or planar joint, or more joints than a rig holds is \
+refused (exit 2), naming the place."
+    )]
+    Urdf(ImportUrdfArgs),
+}
+
+/// `armature import urdf`.
+#[derive(Args)]
+pub struct ImportUrdfArgs {
+    /// The URDF file (xacro files must be expanded first).
+    pub urdf: PathBuf,
+    /// The rig file to write.
+    #[arg(long, value_name = "RIG.toml")]
+    pub out: PathBuf,
+    /// Replace --out if it exists.
+    #[arg(long)]
+    pub force: bool,
+    /// The rig's name (default: the URDF's robot name).
+    #[arg(long, value_name = "NAME")]
+    pub name: Option<String>,
+    /// Map a joint to a servo, JOINT=ID:MODEL (e.g. joint_1=1:XL430-W250); repeat per servo.
+    #[arg(long = "servo", value_name = "JOINT=ID:MODEL")]
+    pub servos: Vec<String>,
+    /// The link the rig stands on (default: the URDF's root link).
+    #[arg(long, value_name = "LINK")]
+    pub root: Option<String>,
+    /// Import only the joints on the way from the root to this link; repeat for more.
+    #[arg(long = "tip", value_name = "LINK")]
+    pub tips: Vec<String>,
 }
 
 /// On or off.

@@ -1,5 +1,5 @@
 //! The `armature` host tool as a library: rig files, the servo bus, streaming, pose
-//! inspection, port listing, the terminal viewer and pictures of poses. The `armature`
+//! inspection, port listing, the terminal viewer, pictures of poses and the URDF importer. The `armature`
 //! binary is a thin command line over it, and the end-to-end tests drive the same code.
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
@@ -16,6 +16,7 @@ pub mod render;
 pub mod rig;
 pub mod signals;
 pub mod stream;
+pub mod urdf;
 pub mod view;
 pub mod virtual_bus;
 

@@ -1,0 +1,514 @@
+//! `armature import urdf`: a URDF's kinematic tree as a commented rig file, exact.
+//!
+//! Every URDF joint becomes one rig joint of the same name, at its child link's frame:
+//! fixed joints have no channels (tool frames can be inspected), revolute and continuous
+//! joints a rotation channel, prismatic joints a translation channel. The rig's angles are
+//! in radians and a channel's value is the URDF's joint position q, with the URDF's own
+//! axis sign, so `armature pose RIG --angles JOINT=q,...` puts every joint where the URDF's
+//! forward kinematics does. [`frames`] says how rotated origins and negative or oblique
+//! axes are kept exact; the file's comments say, joint by joint, where a rig frame is turned
+//! against the URDF's.
+//!
+//! The pieces: [`parse`] reads the XML, [`tree`] checks the tree and picks the part to
+//! import, [`frames`] plans each rig joint, `write` writes the file, and this module
+//! puts them together and checks that the rig loads. Nothing here panics on any input; every refusal names the file, the
+//! place and the joint.
+
+pub mod frames;
+pub mod parse;
+pub mod tree;
+mod write;
+
+use crate::rig::{Rig, MAX_JOINTS};
+use armature_core::dynamixel::control_table::{Model, MODELS};
+use armature_core::dynamixel::ServoId;
+use armature_core::hierarchy::NAME_CAPACITY;
+use armature_core::pose::EulerOrder;
+use frames::{JointFrame, JointPlan, Motion, M3};
+use parse::{Joint, Kind, Place};
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+use write::shown;
+pub use write::write_rig;
+
+/// Largest URDF file read, bytes: far beyond any real robot's.
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
+
+/// Why a URDF could not be imported or its rig written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ImportError {
+    /// The URDF could not be read.
+    #[error("{}: cannot read the URDF: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// The URDF is malformed, or holds something a rig cannot be.
+    #[error("{}{}: {message}", path.display(), place.map_or(String::new(), |p| format!(":{}:{}", p.row, p.col)))]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// Where in it, when one element is to blame.
+        place: Option<Place>,
+        /// What is wrong.
+        message: String,
+    },
+    /// An option (`--servo`, `--root`, `--tip`) cannot be used with this URDF.
+    #[error("{0}")]
+    Option(String),
+    /// The output exists and `--force` was not given.
+    #[error("{}: the file exists; pass --force to replace it", .0.display())]
+    Exists(PathBuf),
+    /// The rig file could not be written.
+    #[error("cannot write {}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// The rig the importer wrote does not load: a bug in the importer.
+    #[error("the imported rig does not load (an importer bug; please report it): {0}")]
+    SelfCheck(String),
+}
+
+impl ImportError {
+    pub(crate) fn invalid(path: &Path, place: Option<Place>, message: impl Into<String>) -> Self {
+        ImportError::Invalid {
+            path: path.to_path_buf(),
+            place,
+            message: message.into(),
+        }
+    }
+
+    pub(crate) fn option(message: impl Into<String>) -> Self {
+        ImportError::Option(message.into())
+    }
+
+    /// True when the input (the URDF, an option, an existing output) is to blame, which the
+    /// command line answers with exit code 2.
+    pub fn is_input(&self) -> bool {
+        !matches!(self, ImportError::Write { .. } | ImportError::SelfCheck(_))
+    }
+}
+
+/// One `--servo JOINT=ID:MODEL`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ServoRequest {
+    /// The URDF joint it drives.
+    pub joint: String,
+    /// Its bus ID.
+    pub id: ServoId,
+    /// Its model.
+    pub model: &'static Model,
+}
+
+/// Reads `JOINT=ID:MODEL` (`joint_1=1:XL430-W250`).
+pub fn parse_servo(text: &str) -> Result<ServoRequest, ImportError> {
+    let bad = |why: String| ImportError::option(format!("--servo {text}: {why}"));
+    let Some((joint, rest)) = text.rsplit_once('=') else {
+        return Err(bad("give JOINT=ID:MODEL, as in joint_1=1:XL430-W250".into()));
+    };
+    let Some((id, model)) = rest.split_once(':') else {
+        return Err(bad("give JOINT=ID:MODEL, as in joint_1=1:XL430-W250".into()));
+    };
+    if joint.is_empty() {
+        return Err(bad("no joint named before '='".into()));
+    }
+    let id = id
+        .trim()
+        .parse::<u8>()
+        .ok()
+        .filter(|&v| v <= ServoId::MAX)
+        .and_then(ServoId::new)
+        .ok_or_else(|| bad(format!("'{id}' is not a servo ID (0..={})", ServoId::MAX)))?;
+    let model = Model::from_name(model.trim()).ok_or_else(|| {
+        let names: Vec<&str> = MODELS.iter().map(|m| m.name).collect();
+        bad(format!(
+            "unknown model '{model}' (one of {})",
+            names.join(", ")
+        ))
+    })?;
+    Ok(ServoRequest {
+        joint: joint.to_string(),
+        id,
+        model,
+    })
+}
+
+/// What to import and which servos to map.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ImportOptions {
+    /// The link to stand the rig on (default: the URDF's root link).
+    pub root: Option<String>,
+    /// Import only the joints from the root to these links (default: all below the root).
+    pub tips: Vec<String>,
+    /// The servos, in the order they go in the file.
+    pub servos: Vec<ServoRequest>,
+    /// The rig's name (default: the robot's).
+    pub name: Option<String>,
+}
+
+/// A rig made from a URDF.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Imported {
+    /// The rig file's text.
+    pub text: String,
+    /// The rig's name (the robot's).
+    pub name: String,
+    /// The root link.
+    pub root: String,
+    /// Rig joints, helper nodes included.
+    pub joints: usize,
+    /// URDF joints imported, by type name, in first-seen order.
+    pub kinds: Vec<(&'static str, usize)>,
+    /// Servos mapped.
+    pub servos: usize,
+    /// The Euler order chosen.
+    pub euler_order: EulerOrder,
+    /// URDF joints whose rig frame is turned against the URDF's.
+    pub turned: Vec<String>,
+    /// Fixed nodes added before prismatic joints whose axis needs them.
+    pub helpers: Vec<String>,
+    /// What a user should know: clamped limits, mimic joints.
+    pub notes: Vec<String>,
+}
+
+/// Reads a URDF file and imports it; see [`import`].
+pub fn import_file(path: &Path, opts: &ImportOptions) -> Result<Imported, ImportError> {
+    let read = |source| ImportError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let size = std::fs::metadata(path).map_err(read)?.len();
+    if size > MAX_FILE_BYTES {
+        return Err(ImportError::invalid(
+            path,
+            None,
+            format!("{size} bytes is too large for a URDF (at most {MAX_FILE_BYTES} are read)"),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(read)?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        ImportError::invalid(
+            path,
+            None,
+            format!(
+                "not UTF-8 text (byte {} is not)",
+                e.utf8_error().valid_up_to()
+            ),
+        )
+    })?;
+    import(&text, path, opts)
+}
+
+/// The order the Euler orders are tried in: on a tie, zyx first, where `rotate` of a joint
+/// in an unturned parent frame reads as the URDF's `rpy` (`Rz · Ry · Rx`).
+const ORDERS: [EulerOrder; 6] = [
+    EulerOrder::Zyx,
+    EulerOrder::Xyz,
+    EulerOrder::Zxy,
+    EulerOrder::Yzx,
+    EulerOrder::Xzy,
+    EulerOrder::Yxz,
+];
+
+/// One URDF joint's rig joints, with its parent's rig name.
+pub(crate) struct Node<'r> {
+    pub(crate) urdf: &'r Joint,
+    /// The rig joint before it: the one at its parent link, or `None` at the root link.
+    pub(crate) parent: Option<&'r str>,
+    pub(crate) plan: JointPlan,
+}
+
+/// Plans every selected joint in `order`.
+fn plan_all<'r>(
+    order: EulerOrder,
+    joints: &[&'r Joint],
+    root: &str,
+) -> Result<Vec<Node<'r>>, (String, f64)> {
+    // The rig joint and rig frame at each link.
+    let mut at_link: HashMap<&str, (Option<&'r str>, M3)> = HashMap::new();
+    at_link.insert(root, (None, frames::I3));
+    let mut out = Vec::with_capacity(joints.len());
+    for j in joints {
+        let (parent, frame) = at_link
+            .get(j.parent.as_str())
+            .copied()
+            .unwrap_or((None, frames::I3));
+        let plan =
+            frames::plan(order, &frame, &joint_frame(j)).map_err(|e| (j.name.clone(), e.error))?;
+        at_link.insert(&j.child, (Some(j.name.as_str()), plan.joint.frame));
+        out.push(Node {
+            urdf: j,
+            parent,
+            plan,
+        });
+    }
+    Ok(out)
+}
+
+fn joint_frame(j: &Joint) -> JointFrame {
+    let n = frames::norm(j.axis);
+    let axis = j.axis.map(|x| x / n);
+    JointFrame {
+        xyz: j.xyz,
+        rpy: j.rpy,
+        motion: match j.kind {
+            Kind::Revolute | Kind::Continuous => Motion::Rotate(axis),
+            Kind::Prismatic => Motion::Translate(axis),
+            _ => Motion::Fixed,
+        },
+    }
+}
+
+/// Imports URDF text; `path` names it in errors and in the rig's header.
+pub fn import(text: &str, path: &Path, opts: &ImportOptions) -> Result<Imported, ImportError> {
+    let robot = parse::parse(text, path)?;
+    let sel = tree::select(&robot, path, opts.root.as_deref(), &opts.tips)?;
+    let joints: Vec<&Joint> = sel.joints.iter().map(|&i| &robot.joints[i]).collect();
+    if joints.len() > MAX_JOINTS {
+        return Err(ImportError::invalid(
+            path,
+            None,
+            format!(
+                "{} joints to import below link '{}', but a rig holds at most {MAX_JOINTS} \
+                 (the rig capacity); import part of the tree with --root LINK or --tip LINK",
+                joints.len(),
+                shown(&sel.root)
+            ),
+        ));
+    }
+    for j in &joints {
+        let why = match j.kind {
+            Kind::Floating => Some(
+                "a floating joint (six degrees of freedom) has no rig channel set; import the \
+                 part below it with --root LINK",
+            ),
+            Kind::Planar => Some(
+                "a planar joint (two translations and a turn in a plane) has no single rig \
+                 channel; import the part below it with --root LINK",
+            ),
+            _ => None,
+        };
+        if let Some(why) = why {
+            return Err(ImportError::invalid(
+                path,
+                Some(j.at),
+                format!("joint '{}' is {}: {why}", shown(&j.name), j.kind.name()),
+            ));
+        }
+        if j.name.len() > NAME_CAPACITY {
+            return Err(ImportError::invalid(
+                path,
+                Some(j.at),
+                format!(
+                    "joint '{}': the name is {} bytes long, and a rig joint's holds at most \
+                     {NAME_CAPACITY}",
+                    shown(&j.name),
+                    j.name.len()
+                ),
+            ));
+        }
+    }
+    let servos = check_servos(&joints, &opts.servos)?;
+
+    // The Euler order that turns the fewest frames (after the fewest helper nodes).
+    let mut best: Option<(usize, usize, EulerOrder, Vec<Node<'_>>)> = None;
+    let mut failure = None;
+    for order in ORDERS {
+        match plan_all(order, &joints, &sel.root) {
+            Ok(nodes) => {
+                let helpers = nodes.iter().filter(|n| n.plan.helper.is_some()).count();
+                let turned = nodes
+                    .iter()
+                    .filter(|n| n.plan.joint.frame != frames::I3)
+                    .count();
+                if best
+                    .as_ref()
+                    .is_none_or(|(h, t, _, _)| (helpers, turned) < (*h, *t))
+                {
+                    best = Some((helpers, turned, order, nodes));
+                }
+            }
+            Err(e) => failure = Some(e),
+        }
+    }
+    let Some((_, _, order, nodes)) = best else {
+        let (name, error) = failure.unwrap_or_default();
+        return Err(ImportError::invalid(
+            path,
+            None,
+            format!(
+                "joint '{}': its origin rotation does not compose back exactly (off by {error:e})",
+                shown(&name)
+            ),
+        ));
+    };
+    let helper_names = helper_names(&nodes);
+    let total = nodes.len() + helper_names.len();
+    if total > MAX_JOINTS {
+        return Err(ImportError::invalid(
+            path,
+            None,
+            format!(
+                "{} joints and {} fixed nodes for prismatic axes make {total} rig joints, but a \
+                 rig holds at most {MAX_JOINTS} (the rig capacity); import part of the tree \
+                 with --root LINK or --tip LINK",
+                nodes.len(),
+                helper_names.len()
+            ),
+        ));
+    }
+    let name = opts.name.clone().unwrap_or_else(|| robot.name.clone());
+    if name.is_empty() {
+        return Err(ImportError::option("--name: the rig's name is empty"));
+    }
+    let mut notes = Vec::new();
+    let text = write::write(
+        &write::Source {
+            path,
+            robot: &name,
+            root: &sel.root,
+            opts,
+        },
+        order,
+        &nodes,
+        &helper_names,
+        &servos,
+        &mut notes,
+    );
+    Rig::from_toml(&text, Path::new("imported.toml"))
+        .map_err(|e| ImportError::SelfCheck(e.to_string()))?;
+    let mut kinds: Vec<(&'static str, usize)> = Vec::new();
+    for n in &nodes {
+        let k = n.urdf.kind.name();
+        match kinds.iter_mut().find(|(name, _)| *name == k) {
+            Some((_, c)) => *c += 1,
+            None => kinds.push((k, 1)),
+        }
+    }
+    Ok(Imported {
+        text,
+        name,
+        root: sel.root.clone(),
+        joints: total,
+        kinds,
+        servos: servos.len(),
+        euler_order: order,
+        turned: nodes
+            .iter()
+            .filter(|n| n.plan.joint.frame != frames::I3)
+            .map(|n| n.urdf.name.clone())
+            .collect(),
+        helpers: helper_names.values().cloned().collect(),
+        notes,
+    })
+}
+
+/// Each `--servo` checked against the joints: known, rotating, once each, IDs distinct.
+fn check_servos<'o>(
+    joints: &[&Joint],
+    servos: &'o [ServoRequest],
+) -> Result<Vec<&'o ServoRequest>, ImportError> {
+    let mut ids = HashSet::new();
+    let mut used = HashSet::new();
+    for s in servos {
+        let what = format!("--servo {}={}:{}", s.joint, s.id, s.model.name);
+        let Some(j) = joints.iter().find(|j| j.name == s.joint) else {
+            let movable: Vec<&str> = joints
+                .iter()
+                .filter(|j| matches!(j.kind, Kind::Revolute | Kind::Continuous))
+                .map(|j| j.name.as_str())
+                .collect();
+            return Err(ImportError::option(format!(
+                "{what}: no joint '{}' is imported (the revolute and continuous joints: {})",
+                s.joint,
+                movable.join(", ")
+            )));
+        };
+        if !matches!(j.kind, Kind::Revolute | Kind::Continuous) {
+            return Err(ImportError::option(format!(
+                "{what}: joint '{}' is {}; a servo follows a rotation (a revolute or continuous \
+                 joint)",
+                s.joint,
+                j.kind.name()
+            )));
+        }
+        if !ids.insert(s.id.get()) {
+            return Err(ImportError::option(format!(
+                "{what}: ID {} is given twice",
+                s.id
+            )));
+        }
+        if !used.insert(s.joint.as_str()) {
+            return Err(ImportError::option(format!(
+                "{what}: joint '{}' has a servo already",
+                s.joint
+            )));
+        }
+    }
+    Ok(servos.iter().collect())
+}
+
+/// Names for the helper nodes: `JOINT_origin`, shortened to fit a rig name and made unique.
+fn helper_names(nodes: &[Node<'_>]) -> HashMap<String, String> {
+    let mut taken: HashSet<String> = nodes.iter().map(|n| n.urdf.name.clone()).collect();
+    let mut out = HashMap::new();
+    for n in nodes.iter().filter(|n| n.plan.helper.is_some()) {
+        let mut k = 0u32;
+        let name = loop {
+            let suffix = if k == 0 {
+                "_origin".to_string()
+            } else {
+                format!("_origin{k}")
+            };
+            let mut stem = n.urdf.name.clone();
+            while stem.len() + suffix.len() > NAME_CAPACITY {
+                stem.pop();
+            }
+            let candidate = format!("{stem}{suffix}");
+            if !taken.contains(&candidate) {
+                break candidate;
+            }
+            k += 1;
+        };
+        taken.insert(name.clone());
+        out.insert(n.urdf.name.clone(), name);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn servo_options_are_strict() {
+        let s = parse_servo("joint_1=1:XL430-W250").unwrap();
+        assert_eq!(
+            (s.joint.as_str(), s.id.get(), s.model.name),
+            ("joint_1", 1, "XL430-W250")
+        );
+        // The ID and model hold no '=', so a joint name may.
+        let s = parse_servo("a=b=3:xl330-m288").unwrap();
+        assert_eq!(
+            (s.joint.as_str(), s.id.get(), s.model.name),
+            ("a=b", 3, "XL330-M288")
+        );
+        for (bad, words) in [
+            ("joint_1", "JOINT=ID:MODEL"),
+            ("joint_1=1", "JOINT=ID:MODEL"),
+            ("=1:XL430-W250", "no joint"),
+            ("j=253:XL430-W250", "not a servo ID"),
+            ("j=-1:XL430-W250", "not a servo ID"),
+            ("j=1:AX-12", "unknown model 'AX-12'"),
+        ] {
+            let e = parse_servo(bad).unwrap_err().to_string();
+            assert!(e.contains(words), "{bad}: {e}");
+        }
+    }
+}
