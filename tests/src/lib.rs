@@ -1,7 +1,9 @@
 //! `armature-tests` holds the fixtures that tests in several crates share, and end-to-end
 //! tests that cross crate lines (in `tests/`). The library is an independent reference for
 //! playback ([`reference`]: a rig file's numbers in plain `f64`, read with `toml` alone, not
-//! through the host or core) and the checks of received goals against it ([`compare`]). It
+//! through the host or core), the checks of received goals against it ([`compare`]), and
+//! one for URDF forward kinematics ([`urdf`]: the URDF spec's chain in `f64`, read with
+//! `roxmltree` alone, not through the host's importer). It
 //! depends on neither the host nor core, so the host's and the firmware simulator's tests
 //! can use it without a second copy of either. Tests that spawn the `armature` binary live
 //! in `host/tests`, where Cargo builds the binary for them; the firmware-in-QEMU tests live
@@ -11,3 +13,4 @@
 
 pub mod compare;
 pub mod reference;
+pub mod urdf;
