@@ -1,0 +1,539 @@
+//! `armature import urdf` and `--angles` end to end, through the binary: the Koch rig
+//! imported, refused over an existing file without `--force`, posed with `--angles` to the
+//! URDF's forward kinematics (the independent chain of `armature-tests`), its servos' goals
+//! in the URDF's sign, and played on virtual servos; every kind of malformed URDF refused
+//! with exit code 2, the place and the joint; and no input, however broken, making the
+//! importer panic.
+
+use armature::urdf::{self, ImportOptions};
+use armature_core::pose::Channels;
+use armature_tests::urdf::{UrdfChain, KOCH_SERVOS};
+use serde_json::Value;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn armature() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_armature"))
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn koch_urdf() -> PathBuf {
+    repo().join("tests/data/urdf/follower_arm_v1.1_simplified.urdf")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// A fresh directory of this test's own.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("armature-import-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn import(urdf: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut c = armature();
+    c.args(["import", "urdf"]).arg(urdf).arg("--out").arg(out);
+    for s in KOCH_SERVOS {
+        c.args(["--servo", s]);
+    }
+    c.args(extra).output().unwrap()
+}
+
+#[test]
+fn import_writes_a_rig_and_keeps_an_existing_file_without_force() {
+    let dir = scratch("force");
+    let out = dir.join("koch.toml");
+    let o = import(&koch_urdf(), &out, &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("9 joints (3 fixed, 6 revolute), 6 servos"),
+        "{}",
+        stdout(&o)
+    );
+    let first = std::fs::read_to_string(&out).unwrap();
+    assert!(first.contains("angle_unit = \"rad\""));
+    // Again without --force: refused, exit 2, the file untouched.
+    std::fs::write(&out, "keep me").unwrap();
+    let o = import(&koch_urdf(), &out, &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("exists; pass --force"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "keep me");
+    // With --force: replaced, and no temporary file left behind.
+    let o = import(&koch_urdf(), &out, &["--force"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), first);
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+}
+
+#[test]
+fn pose_angles_match_the_urdf_and_the_json_reports_q() {
+    let dir = scratch("pose");
+    let rig = dir.join("koch.toml");
+    assert_eq!(import(&koch_urdf(), &rig, &[]).status.code(), Some(0));
+    let q: HashMap<String, f64> = [
+        ("joint_1", 0.7),
+        ("joint_2", 1.3),
+        ("joint_3", 2.1),
+        ("joint_4", -0.6),
+        ("joint_5", -2.5),
+        ("joint_6", 1.1),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    let angles: Vec<String> = q.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    let o = armature()
+        .arg("pose")
+        .arg(&rig)
+        .args(["--json", "--angles", &angles.join(",")])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let want = UrdfChain::load(&koch_urdf()).positions(&q, None);
+    for j in v["joints"].as_array().unwrap() {
+        let name = j["name"].as_str().unwrap();
+        let p: Vec<f64> = j["object"]["position"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let w = want[name];
+        let d = ((p[0] - w[0]).powi(2) + (p[1] - w[1]).powi(2) + (p[2] - w[2]).powi(2)).sqrt();
+        assert!(d < 1e-5, "{name}: {p:?} against the URDF's {w:?}");
+        // Each movable joint reports its q in the URDF's convention.
+        if let Some(&qi) = q.get(name) {
+            let values = j["values"].as_object().unwrap();
+            assert_eq!(values.len(), 1, "{name}: {values:?}");
+            let got = values.values().next().unwrap().as_f64().unwrap();
+            assert!((got - qi).abs() < 1e-6, "{name}: {got} for {qi}");
+        } else {
+            assert!(j["values"].as_object().unwrap().is_empty());
+        }
+    }
+    // The servos read q too: joint_2's axis is -x, so its servo runs reversed from 2048.
+    let servo2 = &v["servos"][1];
+    assert!((servo2["angle"].as_f64().unwrap() - 1.3).abs() < 1e-6);
+    let ticks = (1.3 / std::f64::consts::TAU * 4096.0).round() as i64;
+    assert_eq!(servo2["goal_ticks"].as_i64(), Some(2048 - ticks));
+}
+
+#[test]
+fn angles_mistakes_exit_2_saying_how_to_name_a_channel() {
+    let humanoid = repo().join("rigs/humanoid.toml");
+    let arm = repo().join("rigs/openmanipulator-x.toml");
+    // The humanoid has joints with several channels.
+    let rig = armature::rig::Rig::load(&humanoid).unwrap();
+    let (multi, first) = rig
+        .joint_names()
+        .into_iter()
+        .find_map(|n| {
+            let ch = rig.pool.channels(rig.hierarchy.index_of(&n).unwrap());
+            let singles: Vec<&str> = Channels::NAMES
+                .iter()
+                .filter(|(name, c)| c.0.count_ones() == 1 && ch.contains(*c) && !name.is_empty())
+                .map(|(name, _)| *name)
+                .collect();
+            (singles.len() > 1).then(|| (n, singles[0].to_string()))
+        })
+        .expect("a joint with several channels");
+    for (rig, angles, words) in [
+        (&arm, "nope=1", "no joint 'nope'"),
+        (
+            &arm,
+            "joint2.rotate_x=1",
+            "does not animate rotate_x (its channels: rotate y)",
+        ),
+        (&arm, "joint2=abc", "'abc' is not a finite number"),
+        (&arm, "joint2=nan", "'nan' is not a finite number"),
+        (&arm, "joint2=1e9", "out of range"),
+        (&arm, "joint2=1,joint2=2", "given twice"),
+        (&arm, "joint2", "JOINT=VALUE"),
+        (&arm, "joint2.spin=1", "unknown channel 'spin'"),
+        (
+            &humanoid,
+            &format!("{multi}=10"),
+            &format!("name one, as in {multi}.{first}=10"),
+        ),
+    ] {
+        for command in ["pose", "render"] {
+            let mut c = armature();
+            c.arg(command).arg(rig).args(["--angles", angles]);
+            if command == "render" {
+                c.args(["--out", "/dev/null/never.svg"]);
+            }
+            let o = c.output().unwrap();
+            assert_eq!(
+                o.status.code(),
+                Some(2),
+                "{command} {angles}: {}",
+                stderr(&o)
+            );
+            assert!(
+                stderr(&o).contains(words),
+                "{command} {angles}: {}",
+                stderr(&o)
+            );
+        }
+    }
+    // A channel named outright works on a joint with several.
+    let o = armature()
+        .arg("pose")
+        .arg(&humanoid)
+        .args(["--json", "--angles", &format!("{multi}.{first}=10")])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let j = v["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|j| j["name"] == multi.as_str())
+        .unwrap();
+    assert_eq!(j["values"][first.as_str()], 10.0);
+}
+
+#[test]
+fn angles_set_on_top_of_a_key_pose_and_render_draws_them() {
+    let arm = repo().join("rigs/openmanipulator-x.toml");
+    let o = armature()
+        .arg("pose")
+        .arg(&arm)
+        .args(["--json", "--key", "reach_forward", "--angles", "joint1=-30"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    // joint1 set by hand, joint2 still the key pose's.
+    assert_eq!(v["joints"][0]["values"]["rotate_z"], -30.0);
+    assert_eq!(v["joints"][1]["values"]["rotate_y"], 40.0);
+    let dir = scratch("render");
+    let svg = dir.join("arm.svg");
+    let o = armature()
+        .arg("render")
+        .arg(&arm)
+        .args(["--angles", "joint2=30,joint3=-45", "--out"])
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("joint2.rotate_y=30, joint3.rotate_y=-45"),
+        "{text}"
+    );
+}
+
+#[test]
+fn help_explains_import_with_an_example() {
+    for args in [&["import", "--help"][..], &["import", "urdf", "--help"]] {
+        let o = armature().args(args).output().unwrap();
+        assert!(o.status.success(), "{args:?}");
+        let text = stdout(&o);
+        assert!(
+            text.contains("Example") && text.contains("armature import urdf "),
+            "{args:?}: {text}"
+        );
+    }
+    let o = armature().args(["pose", "--help"]).output().unwrap();
+    assert!(
+        stdout(&o).contains("--angles <JOINT=VALUE,...>"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
+fn the_koch_rig_plays_on_virtual_servos() {
+    let o = armature()
+        .arg("play")
+        .arg(repo().join("rigs/koch-v1.1-follower.toml"))
+        .args(["--duration", "2", "--rate", "50"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}\n{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("on 6 servos"), "{}", stdout(&o));
+    // Two seconds at 50 Hz: frames 0 to 100.
+    assert!(stdout(&o).contains(" of 101 frames"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("torque held"), "{}", stdout(&o));
+}
+
+/// A URDF of `joints` (name, type, parent, child, extra XML) over the links named.
+fn urdf_of(links: &[&str], joints: &[(&str, &str, &str, &str, &str)]) -> String {
+    let mut t = String::from("<?xml version=\"1.0\"?>\n<robot name=\"t\">\n");
+    for l in links {
+        t.push_str(&format!("  <link name=\"{l}\"/>\n"));
+    }
+    for (name, ty, parent, child, extra) in joints {
+        t.push_str(&format!(
+            "  <joint name=\"{name}\" type=\"{ty}\">\n    <parent link=\"{parent}\"/>\n    \
+             <child link=\"{child}\"/>\n    {extra}\n  </joint>\n"
+        ));
+    }
+    t.push_str("</robot>\n");
+    t
+}
+
+const LIMIT: &str = "<limit lower=\"-1\" upper=\"1\"/>";
+
+#[test]
+fn malformed_urdfs_exit_2_naming_the_place_and_the_joint() {
+    let dir = scratch("malformed");
+    let good = |extra: &'static str| -> String {
+        urdf_of(
+            &["a", "b", "c"],
+            &[
+                ("j1", "revolute", "a", "b", LIMIT),
+                ("j2", "revolute", "b", "c", extra),
+            ],
+        )
+    };
+    let chain: Vec<String> = (0..=49).map(|i| format!("l{i}")).collect();
+    let chain_links: Vec<&str> = chain.iter().map(String::as_str).collect();
+    let chain_joints: Vec<(String, String, String)> = (0..49)
+        .map(|i| (format!("j{i}"), format!("l{i}"), format!("l{}", i + 1)))
+        .collect();
+    let chain_specs: Vec<(&str, &str, &str, &str, &str)> = chain_joints
+        .iter()
+        .map(|(n, p, c)| (n.as_str(), "fixed", p.as_str(), c.as_str(), ""))
+        .collect();
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "a cycle",
+            urdf_of(
+                &["root", "a", "b", "c"],
+                &[
+                    ("up", "fixed", "root", "c", ""),
+                    ("x", "fixed", "a", "b", ""),
+                    ("y", "fixed", "b", "a", ""),
+                ],
+            ),
+            "form a cycle",
+        ),
+        (
+            "a cycle with no root",
+            urdf_of(&["a", "b"], &[("x", "fixed", "a", "b", ""), ("y", "fixed", "b", "a", "")]),
+            "joints 'y', 'x' form a cycle",
+        ),
+        (
+            "a missing parent",
+            urdf_of(&["a", "b"], &[("j", "fixed", "ghost", "b", "")]),
+            "joint 'j': its parent link 'ghost' is not defined",
+        ),
+        (
+            "a missing child",
+            urdf_of(&["a", "b"], &[("j", "fixed", "a", "ghost", "")]),
+            "its child link 'ghost' is not defined",
+        ),
+        (
+            "two roots",
+            urdf_of(&["a", "b", "c"], &[("j", "fixed", "a", "b", "")]),
+            "two root links, 'a' and 'c'",
+        ),
+        (
+            "a link with two parents",
+            urdf_of(&["a", "b", "c"], &[("j", "fixed", "a", "c", ""), ("k", "fixed", "b", "c", "")]),
+            "link 'c' is the child of two joints, 'j' and 'k'",
+        ),
+        ("a word for a number", good("<origin xyz=\"0 0 abc\"/>"), "joint 'j2': origin xyz: 'abc' is not a finite number"),
+        ("two numbers for three", good("<origin rpy=\"0 1\"/>"), "origin rpy: three numbers expected, found 2"),
+        ("NaN", good("<axis xyz=\"nan 0 1\"/>"), "axis xyz: 'nan' is not a finite number"),
+        ("overflow", good("<origin xyz=\"1e400 0 0\"/>"), "'1e400' is not a finite number"),
+        ("a huge length", good("<origin xyz=\"1e9 0 0\"/>"), "1e9 is too large"),
+        ("a limit that is no number", good("<limit lower=\"-x\" upper=\"1\"/>"), "limit lower: '-x'"),
+        ("limits upside down", good("<limit lower=\"1\" upper=\"-1\"/>"), "limit lower 1 is above upper -1"),
+        ("a zero axis", good("<axis xyz=\"0 0 0\"/>"), "axis xyz \"0 0 0\" has no direction"),
+        (
+            "a floating joint",
+            urdf_of(&["a", "b"], &[("float", "floating", "a", "b", "")]),
+            "joint 'float' is floating",
+        ),
+        (
+            "a planar joint",
+            urdf_of(&["a", "b"], &[("slide", "planar", "a", "b", "")]),
+            "joint 'slide' is planar",
+        ),
+        (
+            "an unknown type",
+            urdf_of(&["a", "b"], &[("j", "spherical", "a", "b", "")]),
+            "unknown type 'spherical'",
+        ),
+        (
+            "a duplicate joint",
+            urdf_of(&["a", "b", "c"], &[("j", "fixed", "a", "b", ""), ("j", "fixed", "b", "c", "")]),
+            "joint 'j' is defined twice",
+        ),
+        ("not XML", "<robot><link name=\"a\"></robot>".to_string(), "not well-formed XML"),
+        ("not a URDF", "<svg/>".to_string(), "the top element is <svg>, not <robot>"),
+        (
+            "xacro",
+            "<robot xmlns:xacro=\"http://www.ros.org/wiki/xacro\"><xacro:macro name=\"m\"/></robot>"
+                .to_string(),
+            "this is a xacro file",
+        ),
+        ("no joints", urdf_of(&["a"], &[]), "no joint below link 'a'"),
+        (
+            "a long name",
+            urdf_of(&["a", "b"], &[("a_joint_name_longer_than_a_rig_holds", "fixed", "a", "b", "")]),
+            "at most 31",
+        ),
+        (
+            "too many joints",
+            urdf_of(&chain_links, &chain_specs),
+            "49 joints to import below link 'l0', but a rig holds at most 48 (the rig capacity)",
+        ),
+    ];
+    for (i, (what, text, words)) in cases.iter().enumerate() {
+        let file = dir.join(format!("bad{i}.urdf"));
+        std::fs::write(&file, text).unwrap();
+        let out = dir.join(format!("bad{i}.toml"));
+        let o = armature()
+            .args(["import", "urdf"])
+            .arg(&file)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        assert!(err.contains(words), "{what}: {err:?} lacks {words:?}");
+        assert!(err.contains(&file.display().to_string()), "{what}: {err}");
+        assert!(!err.contains("panicked"), "{what}: {err}");
+        assert!(!out.exists(), "{what}: a rig was written");
+    }
+    // An element's place is given as line and column: j2's <origin> is on line 14.
+    let file = dir.join("bad6.urdf");
+    let o = armature()
+        .args(["import", "urdf"])
+        .arg(&file)
+        .args(["--out", "/dev/null/x.toml"])
+        .output()
+        .unwrap();
+    assert!(
+        stderr(&o).contains(&format!("{}:14:5: joint 'j2'", file.display())),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn option_mistakes_exit_2() {
+    let dir = scratch("options");
+    for (args, words) in [
+        (
+            vec!["--servo", "fixed_joint=1:XL430-W250"],
+            "joint 'fixed_joint' is fixed",
+        ),
+        (
+            vec!["--servo", "joint_9=1:XL430-W250"],
+            "no joint 'joint_9' is imported",
+        ),
+        (
+            vec![
+                "--servo",
+                "joint_1=1:XL430-W250",
+                "--servo",
+                "joint_2=1:XL430-W250",
+            ],
+            "ID 1 is given twice",
+        ),
+        (
+            vec![
+                "--servo",
+                "joint_1=1:XL430-W250",
+                "--servo",
+                "joint_1=2:XL430-W250",
+            ],
+            "has a servo already",
+        ),
+        (vec!["--servo", "joint_1=1"], "JOINT=ID:MODEL"),
+        (vec!["--servo", "joint_1=1:XM999"], "unknown model 'XM999'"),
+        (
+            vec!["--root", "nowhere"],
+            "--root 'nowhere': the URDF has no link of that name",
+        ),
+        (
+            vec!["--tip", "base_link"],
+            "--tip 'base_link' is the root link itself",
+        ),
+        (
+            vec!["--root", "link_3", "--tip", "link_2"],
+            "--tip 'link_2' is not below the root link 'link_3'",
+        ),
+        (vec!["--name", ""], "--name: the rig's name is empty"),
+    ] {
+        let out = dir.join("x.toml");
+        let o = armature()
+            .args(["import", "urdf"])
+            .arg(koch_urdf())
+            .arg("--out")
+            .arg(&out)
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(words), "{args:?}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
+    let o = armature()
+        .args(["import", "urdf", "/nonexistent/arm.urdf", "--out"])
+        .arg(dir.join("y.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("cannot read the URDF"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn no_broken_urdf_makes_the_importer_panic() {
+    let text = std::fs::read_to_string(koch_urdf()).unwrap();
+    let path = Path::new("broken.urdf");
+    let opts = ImportOptions::default();
+    // Every prefix at a spread of lengths, and single-byte damage all through the file.
+    let mut cuts: Vec<usize> = (0..text.len()).step_by(53).collect();
+    cuts.push(text.len());
+    for cut in cuts {
+        if let Some(prefix) = text.get(..cut) {
+            let _ = urdf::import(prefix, path, &opts);
+        }
+    }
+    let bytes = text.as_bytes();
+    for (i, b) in [b'<', b'>', b'"', b'0', b'-', b'e', b' ', b'/']
+        .iter()
+        .cycle()
+        .enumerate()
+        .take(600)
+    {
+        let mut damaged = bytes.to_vec();
+        let at = (i * 7919) % damaged.len();
+        damaged[at] = *b;
+        if let Ok(t) = String::from_utf8(damaged) {
+            if let Ok(rig) = urdf::import(&t, path, &opts) {
+                // Whatever is accepted must be a rig that loads.
+                armature::rig::Rig::from_toml(&rig.text, Path::new("x.toml")).unwrap();
+            }
+        }
+    }
+}
