@@ -8,6 +8,8 @@
 //! - [`pose`]: spatial poses (rotation, scale, translation, their matrix), channels,
 //!   Euler orders; [`math`]: the 4x4 matrices under them;
 //! - [`pool`]: a hierarchy's base pose and key poses (deltas from the base);
+//! - [`curve`]: smoothstep and the non-uniform Catmull-Rom weights; [`quat`]: quaternions
+//!   for multi-axis rotations (slerp, the rotations' cubic, the way back to Euler angles);
 //! - [`state`]: hierarchy states (sample, local, object, object-inverse) and the four-phase
 //!   update: interpolate, concatenate, convert, forward kinematics; [`kinematics`]: FK,
 //!   the object-space inverse and IK (local from object);
@@ -99,6 +101,7 @@
 #![deny(missing_docs)]
 
 pub mod clip;
+pub mod curve;
 pub mod dynamixel;
 pub mod hierarchy;
 pub mod kinematics;
@@ -106,6 +109,7 @@ pub mod math;
 pub mod playback;
 pub mod pool;
 pub mod pose;
+pub mod quat;
 pub mod rigs;
 pub mod scene;
 pub mod servo;

@@ -30,7 +30,7 @@ use crate::dynamixel::ServoId;
 use crate::pool::HierarchicalPosePool;
 use crate::pose::SpatialPose;
 use crate::servo::{GoalFlags, GoalShaper, ServoError, ServoMap, ServoSpec, TickRange, Ticks};
-use crate::state::{HierarchyState, InterpolationMode, StateError};
+use crate::state::{HierarchyState, InterpolationMode, RotationBlend, StateError};
 use core::fmt;
 
 /// Why playback could not be set up or could not make a frame. `Display` prints no
@@ -328,8 +328,9 @@ pub struct Player<'a, const N: usize, const K: usize, const C: usize, const S: u
 }
 
 impl<'a, const N: usize, const K: usize, const C: usize, const S: usize> Player<'a, N, K, C, S> {
-    /// A player at the start of `clip` of `rig`, sampling key poses by `mode`. `const`, so
-    /// firmware can keep one in a `static`.
+    /// A player at the start of `clip` of `rig`, sampling key poses by `mode` (multi-axis
+    /// rotations as quaternions, [`RotationBlend::Quaternion`]). `const`, so firmware can
+    /// keep one in a `static`.
     pub const fn new<const P: usize>(
         rig: &RigRef<'a, N, P, K, C, S>,
         clip: ClipIndex,
@@ -341,7 +342,8 @@ impl<'a, const N: usize, const K: usize, const C: usize, const S: usize> Player<
         };
         Ok(Player {
             controller,
-            state: HierarchyState::new(rig.pool.hierarchy()),
+            state: HierarchyState::new(rig.pool.hierarchy())
+                .with_rotation_blend(RotationBlend::Quaternion),
             stage: GoalStage::new(rig.max_step_ticks),
             mode,
         })

@@ -270,6 +270,10 @@ pub struct HierarchicalPosePool<'h, const N: usize, const P: usize> {
     hierarchy: &'h Hierarchy<N>,
     spatial_poses: [[SpatialPose; N]; P],
     channels: [Channels; N],
+    // Whether any node animates more than one rotation axis, kept with the channels: only
+    // those nodes ever blend as quaternions, and for a pool in a `static` this is a constant
+    // the optimiser sees, so a rig without them carries no quaternion code.
+    multi_axis: bool,
     euler_order: EulerOrder,
     pose_count: usize,
 }
@@ -296,6 +300,7 @@ impl<'h, const N: usize, const P: usize> HierarchicalPosePool<'h, N, P> {
             hierarchy,
             spatial_poses: [[SpatialPose::IDENTITY; N]; P],
             channels: [Channels::NONE; N],
+            multi_axis: false,
             euler_order,
             pose_count,
         })
@@ -336,6 +341,9 @@ impl<'h, const N: usize, const P: usize> HierarchicalPosePool<'h, N, P> {
                 });
             }
             pool.channels[n] = channels[n];
+            if channels[n].rotation_axis_count() > 1 {
+                pool.multi_axis = true;
+            }
             pool.spatial_poses[0][n] = base[n];
             n += 1;
         }
@@ -434,6 +442,12 @@ impl<'h, const N: usize, const P: usize> HierarchicalPosePool<'h, N, P> {
         &self.channels[..self.node_count()]
     }
 
+    /// True when some node animates more than one rotation axis (the nodes whose rotation
+    /// [`crate::state::RotationBlend::Quaternion`] blends as a quaternion).
+    pub const fn has_multi_axis_rotations(&self) -> bool {
+        self.multi_axis
+    }
+
     fn check(
         &self,
         pose: PoseIndex,
@@ -491,6 +505,10 @@ impl<'h, const N: usize, const P: usize> HierarchicalPosePool<'h, N, P> {
             }
         }
         self.channels[node.get()] = channels;
+        self.multi_axis = self
+            .all_channels()
+            .iter()
+            .any(|c| c.rotation_axis_count() > 1);
         Ok(())
     }
 }

@@ -121,6 +121,12 @@ impl Channels {
         self.0 == 0
     }
 
+    /// How many of the three rotation axes are animated (0 to 3). Joints with more than one
+    /// can blend their rotation as quaternions ([`crate::state::RotationBlend`]).
+    pub const fn rotation_axis_count(self) -> u32 {
+        (self.0 & 0x7).count_ones()
+    }
+
     /// The single rotation channel for axis 0, 1 or 2.
     pub const fn rotate_axis(axis: usize) -> Channels {
         Channels(0x001 << axis)

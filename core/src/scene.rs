@@ -7,7 +7,7 @@
 
 use crate::clip::{ClipController, ClipError, ClipIndex, ClipPool};
 use crate::pool::{HierarchicalPosePool, PoseIndex};
-use crate::state::{HierarchyState, Interpolation, InterpolationMode, StateError};
+use crate::state::{HierarchyState, Interpolation, InterpolationMode, RotationBlend, StateError};
 use core::fmt;
 
 /// Which of the scene's states.
@@ -107,7 +107,8 @@ pub struct LabScene<'a, const N: usize, const P: usize, const K: usize, const C:
     pub base: HierarchyState<'a, N>,
     /// The state that shows [`LabScene::manual_key`].
     pub manual: HierarchyState<'a, N>,
-    /// The state that follows [`LabScene::controller`].
+    /// The state that follows [`LabScene::controller`] (multi-axis rotations blended as
+    /// quaternions, as playback blends them).
     pub animated: HierarchyState<'a, N>,
     /// The clip controller of the animated state.
     pub controller: ClipController<'a, K, C>,
@@ -131,7 +132,7 @@ impl<'a, const N: usize, const P: usize, const K: usize, const C: usize> LabScen
             pool,
             base: HierarchyState::new(h),
             manual: HierarchyState::new(h),
-            animated: HierarchyState::new(h),
+            animated: HierarchyState::new(h).with_rotation_blend(RotationBlend::Quaternion),
             controller: ClipController::new("controller", clips, clip)?,
             manual_key: PoseIndex(if pool.pose_count() > 1 { 1 } else { 0 }),
             mode,

@@ -5,12 +5,22 @@
 //! Nodes whose channels are empty skip interpolation (their sample stays the identity) and
 //! concatenation (their local pose is the base pose): exact shortcuts, since a pool never
 //! holds key-pose values outside a node's channels.
+//!
+//! Four ways to sample between key poses ([`Interpolation`]): step, lerp, smoothstep (lerp
+//! eased in and out, at rest on every key pose) and cubic (a C1 non-uniform Catmull-Rom
+//! through the key poses, [`crate::curve`]). Each channel is blended on its own, the lab's
+//! way, unless the state blends rotations as quaternions ([`RotationBlend::Quaternion`]):
+//! then a joint with more than one rotation channel turns along slerp's great circle, or
+//! the rotations' cubic ([`crate::quat::cubic`]), and comes back to Euler angles nearest to
+//! the channel-by-channel blend. Single-axis joints are blended the same way in both.
 
+use crate::curve::{self, catmull_rom_weights, smoothstep};
 use crate::hierarchy::{Hierarchy, NodeIndex};
 use crate::kinematics::{self, KinematicsError};
-use crate::math::Mat4;
+use crate::math::{Mat4, Vec3};
 use crate::pool::{HierarchicalPose, HierarchicalPoseMut, HierarchicalPosePool, PoseIndex};
 use crate::pose::{Channels, EulerOrder, RestoreError, SpatialPose};
+use crate::quat::{self, Quat};
 use core::fmt;
 
 /// How the sample pose is made from the pool's key poses.
@@ -27,6 +37,30 @@ pub enum Interpolation {
         /// The blend parameter; clamped to 0..1, NaN counts as 0.
         u: f32,
     },
+    /// [`Interpolation::Lerp`] by [`smoothstep`]`(u)`: the same path, eased in and out, with
+    /// zero velocity at both key poses.
+    Smoothstep {
+        /// The pose at `u = 0`.
+        from: PoseIndex,
+        /// The pose at `u = 1`.
+        to: PoseIndex,
+        /// The keyframe parameter; clamped to 0..1, NaN counts as 0.
+        u: f32,
+    },
+    /// The non-uniform Catmull-Rom cubic from `poses[1]` (`u = 0`) to `poses[2]` (`u = 1`),
+    /// its tangents taken over the neighbours `poses[0]` and `poses[3]`
+    /// ([`crate::curve::catmull_rom_weights`]). It passes through every key pose exactly,
+    /// and with each segment given its neighbours (as the clip controller does) velocity is
+    /// continuous at every key pose.
+    Cubic {
+        /// The key poses before, at the start of, at the end of and after the segment.
+        poses: [PoseIndex; 4],
+        /// Seconds from `poses[0]` to `poses[1]`, from `poses[1]` to `poses[2]` (the
+        /// segment) and from `poses[2]` to `poses[3]`.
+        durations_s: [f32; 3],
+        /// The segment parameter; clamped to 0..1, NaN counts as 0.
+        u: f32,
+    },
 }
 
 /// The interpolation mode alone, for choosing per state or per update.
@@ -37,14 +71,44 @@ pub enum InterpolationMode {
     Step,
     /// Blend linearly towards the next key pose.
     Lerp,
+    /// Blend towards the next key pose eased in and out (at rest on each key pose).
+    Smoothstep,
+    /// A C1 cubic through the key poses (Catmull-Rom, tangents scaled by the keyframes'
+    /// durations).
+    Cubic,
 }
 
 impl InterpolationMode {
-    /// The mode's name ("step" or "lerp").
+    /// Every mode, in the order the viewer cycles through them.
+    pub const ALL: [InterpolationMode; 4] = [
+        InterpolationMode::Step,
+        InterpolationMode::Lerp,
+        InterpolationMode::Smoothstep,
+        InterpolationMode::Cubic,
+    ];
+
+    /// The mode's name ("step", "lerp", "smoothstep" or "cubic").
     pub const fn name(self) -> &'static str {
         match self {
             InterpolationMode::Step => "step",
             InterpolationMode::Lerp => "lerp",
+            InterpolationMode::Smoothstep => "smoothstep",
+            InterpolationMode::Cubic => "cubic",
+        }
+    }
+
+    /// The mode called `name` (one of [`InterpolationMode::name`]'s).
+    pub fn from_name(name: &str) -> Option<InterpolationMode> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// The next mode of [`InterpolationMode::ALL`], wrapping.
+    pub const fn next(self) -> InterpolationMode {
+        match self {
+            InterpolationMode::Step => InterpolationMode::Lerp,
+            InterpolationMode::Lerp => InterpolationMode::Smoothstep,
+            InterpolationMode::Smoothstep => InterpolationMode::Cubic,
+            InterpolationMode::Cubic => InterpolationMode::Step,
         }
     }
 }
@@ -53,6 +117,20 @@ impl fmt::Display for InterpolationMode {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
     }
+}
+
+/// How a state blends the rotation of a joint with more than one rotation channel (a
+/// single-axis joint's angle is blended on its own either way).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum RotationBlend {
+    /// Each Euler angle on its own, as every other channel (the lab's; a bare state's).
+    #[default]
+    EulerAngles,
+    /// As unit quaternions of the local rotations (base pose and key pose together), on the
+    /// shorter arc: slerp for lerp and smoothstep, [`crate::quat::cubic`] for cubic; then
+    /// back to the rig's Euler order nearest to the angle-by-angle blend
+    /// ([`crate::quat::euler_near`]). What playback uses.
+    Quaternion,
 }
 
 /// Why an update phase could not run.
@@ -116,22 +194,73 @@ impl From<KinematicsError> for StateError {
 #[derive(Clone, Debug, PartialEq)]
 pub struct HierarchyState<'h, const N: usize> {
     hierarchy: &'h Hierarchy<N>,
+    rotations: RotationBlend,
     sample: [SpatialPose; N],
     local: [SpatialPose; N],
     object: [SpatialPose; N],
     object_inverse: [SpatialPose; N],
 }
 
+/// Node `i` of a key-pose delta (`None`: the base pose, the identity delta).
+fn at(d: Option<&[SpatialPose]>, i: usize) -> SpatialPose {
+    d.and_then(|d| d.get(i))
+        .copied()
+        .unwrap_or(SpatialPose::IDENTITY)
+}
+
+/// A multi-axis joint's rotation delta blended as quaternions of its local rotations
+/// (`base` plus each key's delta), back as a delta; `euler` is the angle-by-angle blend.
+fn rotation_delta<const M: usize>(
+    base: Vec3,
+    keys: &[Vec3; M],
+    euler: Vec3,
+    order: EulerOrder,
+    channels: Channels,
+    blend: impl FnOnce([Quat; M]) -> Quat,
+) -> Vec3 {
+    let plus = |d: &Vec3| [base[0] + d[0], base[1] + d[1], base[2] + d[2]];
+    let full = quat::blend_rotation(
+        &keys.map(|k| plus(&k)),
+        plus(&euler),
+        order,
+        channels,
+        blend,
+    );
+    if full == plus(&euler) {
+        // No round trip was needed: the delta itself, not a sum and difference of it.
+        return euler;
+    }
+    [full[0] - base[0], full[1] - base[1], full[2] - base[2]]
+}
+
 impl<'h, const N: usize> HierarchyState<'h, N> {
-    /// A state with every pose the identity.
+    /// A state with every pose the identity, blending every channel on its own
+    /// ([`RotationBlend::EulerAngles`]).
     pub const fn new(hierarchy: &'h Hierarchy<N>) -> Self {
         HierarchyState {
             hierarchy,
+            rotations: RotationBlend::EulerAngles,
             sample: [SpatialPose::IDENTITY; N],
             local: [SpatialPose::IDENTITY; N],
             object: [SpatialPose::IDENTITY; N],
             object_inverse: [SpatialPose::IDENTITY; N],
         }
+    }
+
+    /// The same state blending multi-axis rotations by `rotations`.
+    pub const fn with_rotation_blend(mut self, rotations: RotationBlend) -> Self {
+        self.rotations = rotations;
+        self
+    }
+
+    /// How multi-axis rotations are blended.
+    pub const fn rotation_blend(&self) -> RotationBlend {
+        self.rotations
+    }
+
+    /// Sets how multi-axis rotations are blended (from the next interpolation on).
+    pub fn set_rotation_blend(&mut self, rotations: RotationBlend) {
+        self.rotations = rotations;
     }
 
     /// The hierarchy this state describes.
@@ -218,7 +347,6 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
                 .map(|p| Some(p.spatial_poses))
                 .ok_or(StateError::PoseOutOfRange { pose })
         };
-        let at = |d: Option<&[SpatialPose]>, i: usize| d.map_or(SpatialPose::IDENTITY, |d| d[i]);
         match how {
             Interpolation::Step(key) => {
                 let src = delta(key)?;
@@ -227,26 +355,125 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
                 }
             }
             Interpolation::Lerp { from, to, u } => {
-                let a = delta(from)?;
-                let b = delta(to)?;
-                let u = if u.is_nan() { 0.0 } else { u.clamp(0.0, 1.0) };
-                let channels = pool.all_channels();
-                for (i, (sample, ch)) in self.sample[..n].iter_mut().zip(channels).enumerate() {
-                    let blend = if *ch == Channels::NONE {
-                        SpatialPose::IDENTITY
-                    } else {
-                        at(a, i).lerp(&at(b, i), u)
-                    };
-                    // Field by field, so that the identity matrix is stored straight from
-                    // registers rather than copied through the stack with the rest.
-                    sample.transform = Mat4::IDENTITY;
-                    sample.rotation_deg = blend.rotation_deg;
-                    sample.scale = blend.scale;
-                    sample.translation = blend.translation;
-                }
+                let u = curve::unit(u);
+                self.blend_two(pool, delta(from)?, delta(to)?, u);
+            }
+            Interpolation::Smoothstep { from, to, u } => {
+                self.blend_two(pool, delta(from)?, delta(to)?, smoothstep(u));
+            }
+            Interpolation::Cubic {
+                poses,
+                durations_s,
+                u,
+            } => {
+                let keys = [
+                    delta(poses[0])?,
+                    delta(poses[1])?,
+                    delta(poses[2])?,
+                    delta(poses[3])?,
+                ];
+                self.blend_cubic(pool, keys, durations_s, curve::unit(u));
             }
         }
         Ok(())
+    }
+
+    /// Lerp (and smoothstep, whose eased parameter it is given) of two key-pose deltas into
+    /// the sample, `u` already in `0..=1`.
+    fn blend_two<const P: usize>(
+        &mut self,
+        pool: &HierarchicalPosePool<'_, N, P>,
+        a: Option<&[SpatialPose]>,
+        b: Option<&[SpatialPose]>,
+        u: f32,
+    ) {
+        let n = self.count();
+        let channels = pool.all_channels();
+        let quaternions = self.rotations == RotationBlend::Quaternion
+            && pool.has_multi_axis_rotations()
+            && u > 0.0
+            && u < 1.0;
+        let base = pool.base_pose().spatial_poses;
+        let order = pool.euler_order();
+        for (i, (sample, ch)) in self.sample[..n].iter_mut().zip(channels).enumerate() {
+            let blend = if *ch == Channels::NONE {
+                SpatialPose::IDENTITY
+            } else {
+                let (x, y) = (at(a, i), at(b, i));
+                let mut blend = x.lerp(&y, u);
+                if quaternions && ch.rotation_axis_count() > 1 {
+                    blend.rotation_deg = rotation_delta(
+                        base[i].rotation_deg,
+                        &[x.rotation_deg, y.rotation_deg],
+                        blend.rotation_deg,
+                        order,
+                        *ch,
+                        |[qa, qb]| qa.slerp(qb, u),
+                    );
+                }
+                blend
+            };
+            // Field by field, so that the identity matrix is stored straight from
+            // registers rather than copied through the stack with the rest.
+            sample.transform = Mat4::IDENTITY;
+            sample.rotation_deg = blend.rotation_deg;
+            sample.scale = blend.scale;
+            sample.translation = blend.translation;
+        }
+    }
+
+    /// The cubic through four key-pose deltas into the sample, `u` already in `0..=1`.
+    fn blend_cubic<const P: usize>(
+        &mut self,
+        pool: &HierarchicalPosePool<'_, N, P>,
+        keys: [Option<&[SpatialPose]>; 4],
+        durations_s: [f32; 3],
+        u: f32,
+    ) {
+        let n = self.count();
+        let channels = pool.all_channels();
+        let quaternions = self.rotations == RotationBlend::Quaternion
+            && pool.has_multi_axis_rotations()
+            && u > 0.0
+            && u < 1.0;
+        let base = pool.base_pose().spatial_poses;
+        let order = pool.euler_order();
+        let w = catmull_rom_weights(u, durations_s);
+        for (i, (sample, ch)) in self.sample[..n].iter_mut().zip(channels).enumerate() {
+            let mut out = SpatialPose::IDENTITY;
+            if *ch != Channels::NONE {
+                let p = keys.map(|k| at(k, i));
+                // A value the four keys share is kept as it is: the weights sum to 1 only up
+                // to rounding, and a joint at rest (or a scale of 1) must stay exact.
+                let channel = |get: fn(&SpatialPose) -> Vec3, a: usize| {
+                    let v = p.map(|k| get(&k)[a]);
+                    if v[1..].iter().all(|x| *x == v[0]) {
+                        v[0]
+                    } else {
+                        curve::cubic(v, w)
+                    }
+                };
+                for a in 0..3 {
+                    out.rotation_deg[a] = channel(|k| k.rotation_deg, a);
+                    out.scale[a] = channel(|k| k.scale, a);
+                    out.translation[a] = channel(|k| k.translation, a);
+                }
+                if quaternions && ch.rotation_axis_count() > 1 {
+                    out.rotation_deg = rotation_delta(
+                        base[i].rotation_deg,
+                        &p.map(|k| k.rotation_deg),
+                        out.rotation_deg,
+                        order,
+                        *ch,
+                        |q| quat::cubic(q, durations_s, u),
+                    );
+                }
+            }
+            sample.transform = Mat4::IDENTITY;
+            sample.rotation_deg = out.rotation_deg;
+            sample.scale = out.scale;
+            sample.translation = out.translation;
+        }
     }
 
     /// Phase 2: local pose = base pose ∘ sample pose.

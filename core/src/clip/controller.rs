@@ -102,6 +102,18 @@ pub struct ClipController<'a, const K: usize, const C: usize> {
     reverse_override: Option<TerminusAction>,
 }
 
+/// The key poses around the current keyframe, in clip time, and the seconds between them
+/// ([`ClipController::neighbours`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KeyNeighbours {
+    /// The pose before the current keyframe's, the current keyframe's, the one at its end
+    /// ([`ClipController::next_pose`]) and the one after that.
+    pub poses: [PoseIndex; 4],
+    /// Seconds from `poses[0]` to `poses[1]`, from `poses[1]` to `poses[2]` (the current
+    /// keyframe's duration) and from `poses[2]` to `poses[3]`.
+    pub durations_s: [f32; 3],
+}
+
 /// Where a time step lands, before the keyframe is located.
 struct Landing {
     clip: ClipIndex,
@@ -508,25 +520,104 @@ impl<'a, const K: usize, const C: usize> ClipController<'a, K, C> {
     /// "Next" is next in clip time whichever way playback runs, so the blended pose depends
     /// on clip time alone and does not jump when the direction changes.
     pub fn next_pose(&self) -> PoseIndex {
-        let clip = self.clip();
         let keyframes = self.clips.keyframes();
-        let current = self.keyframe().pose();
-        if self.keyframe < clip.last() {
+        if self.keyframe < self.clip().last() {
             return keyframes.at(KeyframeIndex(self.keyframe.0 + 1)).pose();
         }
-        match self.forward_terminus() {
+        self.end_pose(self.clip())
+    }
+
+    /// The key poses around the current keyframe in clip time, and the seconds between
+    /// them: what [`InterpolationMode::Cubic`] needs. `poses[1]` is the current keyframe's
+    /// pose and `poses[2]` [`ClipController::next_pose`]; `poses[0]` comes before and
+    /// `poses[3]` after them, across the clip's ends by its terminus actions:
+    /// - loop wraps: before the first keyframe comes the last, after the end the first;
+    /// - ping-pong mirrors: the pose a keyframe before an end is also the pose a keyframe
+    ///   past it, so playback turns round at rest;
+    /// - stop clamps: past the end there is the end's own pose again;
+    /// - play goes on into the other clip: its first keyframes after the end, its last
+    ///   before the start.
+    ///
+    /// Like [`ClipController::next_pose`], this depends on clip time alone, not on the
+    /// direction playback runs.
+    pub fn neighbours(&self) -> KeyNeighbours {
+        let clip = self.clip();
+        let keyframes = self.clips.keyframes();
+        let k = self.keyframe;
+        let current = self.keyframe();
+        let (before, before_s) = if k > clip.first() {
+            let previous = keyframes.at(KeyframeIndex(k.0 - 1));
+            (previous.pose(), previous.duration_s())
+        } else {
+            match self.reverse_terminus_of(clip) {
+                TerminusAction::Loop => {
+                    let last = keyframes.at(clip.last());
+                    (last.pose(), last.duration_s())
+                }
+                TerminusAction::Stop => (current.pose(), current.duration_s()),
+                TerminusAction::PingPong => (self.next_pose(), current.duration_s()),
+                TerminusAction::Play(target) => {
+                    let last = keyframes.at(self.clips.at(target).last());
+                    (last.pose(), last.duration_s())
+                }
+            }
+        };
+        let (after_s, after) = if k < clip.last() {
+            self.after(clip, KeyframeIndex(k.0 + 1))
+        } else {
+            match self.forward_terminus_of(clip) {
+                TerminusAction::Loop => self.after(clip, clip.first()),
+                TerminusAction::Stop | TerminusAction::PingPong => {
+                    (current.duration_s(), current.pose())
+                }
+                TerminusAction::Play(target) => {
+                    let next = self.clips.at(target);
+                    self.after(next, next.first())
+                }
+            }
+        };
+        KeyNeighbours {
+            poses: [before, current.pose(), self.next_pose(), after],
+            durations_s: [before_s, current.duration_s(), after_s],
+        }
+    }
+
+    /// The duration of `keyframe` of `clip` and the pose shown at its end.
+    fn after(&self, clip: &Clip, keyframe: KeyframeIndex) -> (f32, PoseIndex) {
+        let keyframes = self.clips.keyframes();
+        let duration_s = keyframes.at(keyframe).duration_s();
+        if keyframe < clip.last() {
+            (
+                duration_s,
+                keyframes.at(KeyframeIndex(keyframe.0 + 1)).pose(),
+            )
+        } else {
+            (duration_s, self.end_pose(clip))
+        }
+    }
+
+    /// The pose at the end of `clip`, by its forward terminus action (see
+    /// [`ClipController::next_pose`]).
+    fn end_pose(&self, clip: &Clip) -> PoseIndex {
+        let keyframes = self.clips.keyframes();
+        match self.forward_terminus_of(clip) {
             TerminusAction::Loop => keyframes.at(clip.first()).pose(),
-            TerminusAction::Stop | TerminusAction::PingPong => current,
+            TerminusAction::Stop | TerminusAction::PingPong => keyframes.at(clip.last()).pose(),
+            // Targets are checked when set, against a pool that cannot change.
             TerminusAction::Play(target) => self
                 .clips
                 .clip(target)
-                .map_or(current, |next| keyframes.at(next.first()).pose()),
+                .map_or(keyframes.at(clip.last()).pose(), |next| {
+                    keyframes.at(next.first()).pose()
+                }),
         }
     }
 
     /// How a hierarchy state should sample the pose pool now: the current keyframe's pose
-    /// for [`InterpolationMode::Step`]; for [`InterpolationMode::Lerp`], a blend from it to
-    /// [`ClipController::next_pose`] by the keyframe parameter.
+    /// for [`InterpolationMode::Step`]; for [`InterpolationMode::Lerp`] and
+    /// [`InterpolationMode::Smoothstep`], a blend from it to [`ClipController::next_pose`]
+    /// by the keyframe parameter; for [`InterpolationMode::Cubic`], the cubic through
+    /// [`ClipController::neighbours`].
     pub fn interpolation(&self, mode: InterpolationMode) -> Interpolation {
         let pose = self.keyframe().pose();
         match mode {
@@ -536,6 +627,19 @@ impl<'a, const K: usize, const C: usize> ClipController<'a, K, C> {
                 to: self.next_pose(),
                 u: self.keyframe_param,
             },
+            InterpolationMode::Smoothstep => Interpolation::Smoothstep {
+                from: pose,
+                to: self.next_pose(),
+                u: self.keyframe_param,
+            },
+            InterpolationMode::Cubic => {
+                let KeyNeighbours { poses, durations_s } = self.neighbours();
+                Interpolation::Cubic {
+                    poses,
+                    durations_s,
+                    u: self.keyframe_param,
+                }
+            }
         }
     }
 

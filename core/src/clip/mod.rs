@@ -58,7 +58,7 @@ mod controller;
 mod keyframe;
 
 pub use clips::{Clip, ClipIndex, ClipPool, ClipSpec, TerminusAction};
-pub use controller::{ClipController, PlaybackDirection, UpdateOutcome};
+pub use controller::{ClipController, KeyNeighbours, PlaybackDirection, UpdateOutcome};
 pub use keyframe::{Keyframe, KeyframeIndex, KeyframePool, KeyframeSpec};
 
 use crate::hierarchy::NAME_CAPACITY;

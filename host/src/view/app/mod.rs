@@ -390,7 +390,7 @@ impl<'r> App<'r> {
             Action::ToggleInterpolation => {
                 self.scene.mode = match self.scene.mode {
                     InterpolationMode::Step => InterpolationMode::Lerp,
-                    InterpolationMode::Lerp => InterpolationMode::Step,
+                    _ => InterpolationMode::Step,
                 };
                 self.status = format!("clip state interpolation: {}", self.scene.mode);
                 self.refresh();

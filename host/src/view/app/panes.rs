@@ -94,7 +94,13 @@ impl App<'_> {
             SceneState::Manual => key_of(self.scene.manual_key()),
             SceneState::Animated => match self.scene.controller.interpolation(self.scene.mode) {
                 Interpolation::Step(p) => key_of(p),
-                Interpolation::Lerp { from, to, u } => KeyShown::Blend {
+                Interpolation::Lerp { from, to, u }
+                | Interpolation::Smoothstep { from, to, u }
+                | Interpolation::Cubic {
+                    poses: [_, from, to, _],
+                    u,
+                    ..
+                } => KeyShown::Blend {
                     from: self.pose_name(from).to_string(),
                     to: self.pose_name(to).to_string(),
                     u,

@@ -1,0 +1,117 @@
+//! The scalar curves of smooth sampling: smoothstep's ease in and out, and the weights of a
+//! non-uniform Catmull-Rom cubic through four key values. Everything a channel does between
+//! keyframes in smoothstep or cubic mode is one of these applied to its key values, so they
+//! are kept apart from poses and time and tested on their own.
+//!
+//! The cubic is a cubic Hermite segment between keys `p1` (at `u = 0`) and `p2` (at
+//! `u = 1`), with finite-difference tangents over the neighbouring keys `p0` and `p3`:
+//! `m1 = (p2 − p0) / (d0 + d1)` and `m2 = (p3 − p1) / (d1 + d2)` per second, where `d0`,
+//! `d1`, `d2` are the seconds from `p0` to `p1`, `p1` to `p2` and `p2` to `p3`. The segment
+//! meeting a key from either side uses the same tangent there, so velocity is continuous
+//! at every key (C1) however long the keyframes are; with equal durations it is the uniform
+//! Catmull-Rom spline `0.5 (2 p1 + (p2 − p0) u + …)`.
+
+/// `u² (3 − 2u)` for `u` clamped to `0..=1` (NaN counts as 0): 0 at 0, 1 at 1, and zero
+/// slope at both ends.
+pub fn smoothstep(u: f32) -> f32 {
+    let u = unit(u);
+    u * u * (3.0 - 2.0 * u)
+}
+
+/// `u` clamped to `0..=1`, NaN to 0 (the blend parameters' rule everywhere in core).
+pub(crate) fn unit(u: f32) -> f32 {
+    if u.is_nan() {
+        0.0
+    } else {
+        u.clamp(0.0, 1.0)
+    }
+}
+
+/// The weights `w` of the non-uniform Catmull-Rom segment at `u` (clamped to `0..=1`, NaN
+/// counts as 0): the value is `w[0] p0 + w[1] p1 + w[2] p2 + w[3] p3`.
+///
+/// `durations_s` are the seconds from `p0` to `p1`, from `p1` to `p2` (the segment) and
+/// from `p2` to `p3`. A duration that is not a positive finite number counts as equal to its
+/// neighbour's (the uniform spline's tangent), so no input gives a non-finite weight.
+///
+/// At `u = 0` the weights are exactly `[0, 1, 0, 0]` (give or take the sign of a zero) and
+/// at `u = 1` exactly `[0, 0, 1, 0]`, so the curve passes through its keys exactly.
+pub fn catmull_rom_weights(u: f32, durations_s: [f32; 3]) -> [f32; 4] {
+    let u = unit(u);
+    let [d0, d1, d2] = durations_s;
+    // The share of each tangent's span that the segment covers: 1/2 for equal durations.
+    let share = |side: f32| {
+        let s = d1 / (side + d1);
+        if s.is_finite() && (0.0..=1.0).contains(&s) {
+            s
+        } else {
+            0.5
+        }
+    };
+    let (a, b) = (share(d0), share(d2));
+    let v = 1.0 - u;
+    // The Hermite basis, in factored forms that are exactly 0 and 1 at the ends.
+    let h00 = (1.0 + 2.0 * u) * v * v;
+    let h10 = u * v * v;
+    let h01 = u * u * (3.0 - 2.0 * u);
+    let h11 = -(u * u * v);
+    [-a * h10, h00 - b * h11, h01 + a * h10, b * h11]
+}
+
+/// The cubic's value for one channel: the weights of [`catmull_rom_weights`] applied to
+/// `keys` (`p0..=p3`), summed in key order.
+pub fn cubic(keys: [f32; 4], weights: [f32; 4]) -> f32 {
+    keys[0] * weights[0] + keys[1] * weights[1] + keys[2] * weights[2] + keys[3] * weights[3]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smoothstep_ends_and_middle() {
+        assert_eq!(smoothstep(0.0), 0.0);
+        assert_eq!(smoothstep(1.0), 1.0);
+        assert_eq!(smoothstep(0.5), 0.5);
+        assert_eq!(smoothstep(f32::NAN), 0.0);
+        assert_eq!(smoothstep(-3.0), 0.0);
+        assert_eq!(smoothstep(7.0), 1.0);
+    }
+
+    #[test]
+    fn weights_are_exact_at_the_ends_and_sum_to_one() {
+        for d in [
+            [1.0, 1.0, 1.0],
+            [0.5, 1.5, 1.0],
+            [3.0, 0.1, 0.0],
+            [f32::NAN, 1.0, -1.0],
+        ] {
+            let w0 = catmull_rom_weights(0.0, d);
+            assert_eq!(w0, [0.0, 1.0, 0.0, 0.0], "{d:?}");
+            let w1 = catmull_rom_weights(1.0, d);
+            assert_eq!(w1, [0.0, 0.0, 1.0, 0.0], "{d:?}");
+            for i in 0..=20 {
+                let w = catmull_rom_weights(i as f32 / 20.0, d);
+                assert!(w.iter().all(|x| x.is_finite()));
+                assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-6, "{w:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn equal_durations_give_the_uniform_catmull_rom() {
+        // The textbook form, written out independently.
+        let uniform = |p: [f32; 4], u: f32| {
+            0.5 * (2.0 * p[1]
+                + (-p[0] + p[2]) * u
+                + (2.0 * p[0] - 5.0 * p[1] + 4.0 * p[2] - p[3]) * u * u
+                + (-p[0] + 3.0 * p[1] - 3.0 * p[2] + p[3]) * u * u * u)
+        };
+        let p = [3.0, -1.0, 4.0, 10.0];
+        for i in 0..=10 {
+            let u = i as f32 / 10.0;
+            let got = cubic(p, catmull_rom_weights(u, [0.7, 0.7, 0.7]));
+            assert!((got - uniform(p, u)).abs() < 1e-5, "{u}: {got}");
+        }
+    }
+}
