@@ -10,6 +10,8 @@
 //! - [`pool`]: a hierarchy's base pose and key poses (deltas from the base);
 //! - [`curve`]: smoothstep and the non-uniform Catmull-Rom weights; [`quat`]: quaternions
 //!   for multi-axis rotations (slerp, the rotations' cubic, the way back to Euler angles);
+//! - [`blend`]: the blend operations on spatial and hierarchical poses, as jobs (identity,
+//!   copy, invert, concat, lerp, scale, N-way, additive, masked);
 //! - [`state`]: hierarchy states (sample, local, object, object-inverse) and the four-phase
 //!   update: interpolate, concatenate, convert, forward kinematics; [`kinematics`]: FK,
 //!   the object-space inverse and IK (local from object);
@@ -100,6 +102,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod blend;
 pub mod clip;
 pub mod curve;
 pub mod dynamixel;
