@@ -16,7 +16,8 @@
 //!   update: interpolate, concatenate, convert, forward kinematics; [`kinematics`]: FK,
 //!   the object-space inverse and IK (local from object);
 //! - [`clip`]: keyframes, clips and the clip controller that says which key poses to
-//!   blend when; [`scene`]: the lab's three states of one pose pool;
+//!   blend when; [`layer`]: a second clip played on top of the first, additively or by
+//!   mask; [`scene`]: the lab's three states of one pose pool;
 //! - [`servo`]: joint angle to goal ticks and back, joint limits, the goal shaper (limits,
 //!   then at most `max_step_ticks` a frame);
 //! - [`playback`]: the one pipeline from a clip to a goal frame (clip controller ->
@@ -108,6 +109,7 @@ pub mod curve;
 pub mod dynamixel;
 pub mod hierarchy;
 pub mod kinematics;
+pub mod layer;
 pub mod math;
 pub mod playback;
 pub mod pool;

@@ -6,7 +6,9 @@
 //! - [`GoalStage`] turns a local-space pose into one goal per servo: the servo map says which
 //!   joint channel drives which servo, and the goal shaper keeps the safety rules.
 //! - [`Player`] plays one clip: a clip controller advanced by each step's time, the
-//!   four-phase hierarchy update, then the goal stage.
+//!   four-phase hierarchy update, then the goal stage. [`Player::step_layered`] blends a
+//!   second clip into the pose on the way ([`crate::layer`]), before the goal stage, so the
+//!   rules below hold for a layered pose too.
 //!
 //! # What holds for every goal frame
 //! Once [`GoalStage::start`] has been given where the servos stand:
@@ -27,6 +29,7 @@
 
 use crate::clip::{ClipController, ClipError, ClipIndex, ClipPool};
 use crate::dynamixel::ServoId;
+use crate::layer::{ClipLayer, LayerError};
 use crate::pool::HierarchicalPosePool;
 use crate::pose::SpatialPose;
 use crate::servo::{GoalFlags, GoalShaper, ServoError, ServoMap, ServoSpec, TickRange, Ticks};
@@ -46,6 +49,8 @@ pub enum PlaybackError {
     Servo(ServoError),
     /// A frame was asked for before [`GoalStage::start`] said where the servos stand.
     NotStarted,
+    /// A layer could not be sampled or blended in.
+    Layer(LayerError),
     /// A start position outside what the servo reports in position mode: the reading is
     /// wrong, or the servo is in another mode.
     StartOutsideRange {
@@ -62,6 +67,7 @@ impl fmt::Display for PlaybackError {
             PlaybackError::Clip(e) => write!(f, "clip: {e}"),
             PlaybackError::State(e) => write!(f, "hierarchy update: {e}"),
             PlaybackError::Servo(e) => write!(f, "{e}"),
+            PlaybackError::Layer(e) => write!(f, "{e}"),
             PlaybackError::NotStarted => {
                 f.write_str("no frame before the servos' start positions are known")
             }
@@ -80,6 +86,7 @@ impl core::error::Error for PlaybackError {
             PlaybackError::Clip(e) => Some(e),
             PlaybackError::State(e) => Some(e),
             PlaybackError::Servo(e) => Some(e),
+            PlaybackError::Layer(e) => Some(e),
             _ => None,
         }
     }
@@ -88,6 +95,12 @@ impl core::error::Error for PlaybackError {
 impl From<ClipError> for PlaybackError {
     fn from(e: ClipError) -> Self {
         PlaybackError::Clip(e)
+    }
+}
+
+impl From<LayerError> for PlaybackError {
+    fn from(e: LayerError) -> Self {
+        PlaybackError::Layer(e)
     }
 }
 
@@ -371,6 +384,26 @@ impl<'a, const N: usize, const K: usize, const C: usize, const S: usize> Player<
         self.controller.update(dt_s)?;
         self.state
             .update(rig.pool, self.controller.interpolation(self.mode))?;
+        self.stage
+            .shape(rig.servos, self.state.local().spatial_poses)
+    }
+
+    /// [`Player::step`] with `layer` blended in: both clips advance by `dt_s`, the layer's
+    /// pose joins the clip's between the concatenate and convert phases, and the goal stage
+    /// shapes the result. The layer must be made over the same rig.
+    pub fn step_layered<const P: usize>(
+        &mut self,
+        rig: &RigRef<'a, N, P, K, C, S>,
+        dt_s: f32,
+        layer: &mut ClipLayer<'a, N, K, C>,
+    ) -> Result<GoalFlags, PlaybackError> {
+        if !self.stage.is_started() {
+            return Err(PlaybackError::NotStarted);
+        }
+        self.controller.update(dt_s)?;
+        layer.update(dt_s)?;
+        let how = self.controller.interpolation(self.mode);
+        layer.update_state(rig.pool, self.mode, how, &mut self.state)?;
         self.stage
             .shape(rig.servos, self.state.local().spatial_poses)
     }

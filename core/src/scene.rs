@@ -2,10 +2,14 @@
 //! shows the base pose, one shows the key pose picked by hand, and one follows a clip
 //! controller. Every update runs interpolate -> concatenate -> convert -> FK on each.
 //!
+//! The clip-driven state may carry a layer ([`LabScene::layer`]): a second clip blended
+//! into its pose, as playback blends it ([`crate::layer`]).
+//!
 //! The terminal viewer drives exactly this; it is in core so firmware or any other front end
 //! can too.
 
 use crate::clip::{ClipController, ClipError, ClipIndex, ClipPool};
+use crate::layer::{ClipLayer, LayerError};
 use crate::pool::{HierarchicalPosePool, PoseIndex};
 use crate::state::{HierarchyState, Interpolation, InterpolationMode, RotationBlend, StateError};
 use core::fmt;
@@ -67,6 +71,8 @@ pub enum SceneError {
     Clip(ClipError),
     /// A state's update failed.
     State(StateError),
+    /// The layer could not be sampled or blended in.
+    Layer(LayerError),
 }
 
 impl fmt::Display for SceneError {
@@ -74,6 +80,7 @@ impl fmt::Display for SceneError {
         match self {
             SceneError::Clip(e) => write!(f, "clip controller: {e}"),
             SceneError::State(e) => write!(f, "hierarchy state: {e}"),
+            SceneError::Layer(e) => write!(f, "{e}"),
         }
     }
 }
@@ -83,6 +90,7 @@ impl core::error::Error for SceneError {
         match self {
             SceneError::Clip(e) => Some(e),
             SceneError::State(e) => Some(e),
+            SceneError::Layer(e) => Some(e),
         }
     }
 }
@@ -90,6 +98,12 @@ impl core::error::Error for SceneError {
 impl From<ClipError> for SceneError {
     fn from(e: ClipError) -> Self {
         SceneError::Clip(e)
+    }
+}
+
+impl From<LayerError> for SceneError {
+    fn from(e: LayerError) -> Self {
+        SceneError::Layer(e)
     }
 }
 
@@ -112,6 +126,8 @@ pub struct LabScene<'a, const N: usize, const P: usize, const K: usize, const C:
     pub animated: HierarchyState<'a, N>,
     /// The clip controller of the animated state.
     pub controller: ClipController<'a, K, C>,
+    /// A second clip blended into the animated state, advanced with the controller.
+    pub layer: Option<ClipLayer<'a, N, K, C>>,
     manual_key: PoseIndex,
     /// How the animated state samples between keyframes.
     pub mode: InterpolationMode,
@@ -134,6 +150,7 @@ impl<'a, const N: usize, const P: usize, const K: usize, const C: usize> LabScen
             manual: HierarchyState::new(h),
             animated: HierarchyState::new(h).with_rotation_blend(RotationBlend::Quaternion),
             controller: ClipController::new("controller", clips, clip)?,
+            layer: None,
             manual_key: PoseIndex(if pool.pose_count() > 1 { 1 } else { 0 }),
             mode,
         };
@@ -176,12 +193,18 @@ impl<'a, const N: usize, const P: usize, const K: usize, const C: usize> LabScen
     /// state. A non-finite `dt_s` is refused by the controller and nothing changes.
     pub fn update(&mut self, dt_s: f32) -> Result<(), SceneError> {
         self.controller.update(dt_s)?;
+        if let Some(layer) = self.layer.as_mut() {
+            layer.update(dt_s)?;
+        }
         self.base
             .update(self.pool, Interpolation::Step(PoseIndex::BASE))?;
         self.manual
             .update(self.pool, Interpolation::Step(self.manual_key))?;
-        self.animated
-            .update(self.pool, self.controller.interpolation(self.mode))?;
+        let how = self.controller.interpolation(self.mode);
+        match self.layer.as_mut() {
+            Some(layer) => layer.update_state(self.pool, self.mode, how, &mut self.animated)?,
+            None => self.animated.update(self.pool, how)?,
+        }
         Ok(())
     }
 }
