@@ -267,13 +267,17 @@ pub struct BusArgs {
     pub baud: Option<u32>,
 }
 
-/// Step or lerp.
+/// Step, lerp, smoothstep or cubic.
 #[derive(Clone, Copy, ValueEnum)]
 pub enum Interp {
     /// Hold each key pose until the next keyframe.
     Step,
     /// Blend linearly between key poses.
     Lerp,
+    /// Blend between key poses eased in and out, at rest on each key pose.
+    Smoothstep,
+    /// A smooth cubic through the key poses (Catmull-Rom, continuous velocity).
+    Cubic,
 }
 
 impl From<Interp> for InterpolationMode {
@@ -281,6 +285,8 @@ impl From<Interp> for InterpolationMode {
         match i {
             Interp::Step => InterpolationMode::Step,
             Interp::Lerp => InterpolationMode::Lerp,
+            Interp::Smoothstep => InterpolationMode::Smoothstep,
+            Interp::Cubic => InterpolationMode::Cubic,
         }
     }
 }
@@ -389,6 +395,10 @@ pub struct ViewArgs {
     /// The view to start with.
     #[arg(long, value_enum, default_value = "front")]
     pub view: ViewDir,
+    /// Start the clip state in this interpolation (i toggles it with step; default: step,
+    /// toggling with lerp).
+    #[arg(long, value_enum)]
+    pub interp: Option<Interp>,
     /// Frames per second of the viewer (and of streaming), 1 to 240.
     #[arg(
         long,

@@ -7,7 +7,7 @@ use crate::rig::{Rig, MAX_JOINTS};
 use armature_core::clip::ClipController;
 use armature_core::pool::PoseIndex;
 use armature_core::pose::SpatialPose;
-use armature_core::state::{HierarchyState, Interpolation, InterpolationMode};
+use armature_core::state::{HierarchyState, Interpolation, InterpolationMode, RotationBlend};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -22,7 +22,7 @@ pub enum PoseChoice {
         name: String,
         /// Clip time, seconds.
         time_s: f64,
-        /// Step or lerp.
+        /// Step, lerp, smoothstep or cubic.
         mode: InterpolationMode,
     },
 }
@@ -178,7 +178,9 @@ pub fn compute(
     rig: &Rig,
     choice: &PoseChoice,
 ) -> Result<(PoseReport, HierarchyState<'static, MAX_JOINTS>), PoseError> {
-    let mut state = HierarchyState::new(rig.hierarchy);
+    // Multi-axis rotations blend as playback blends them.
+    let mut state =
+        HierarchyState::new(rig.hierarchy).with_rotation_blend(RotationBlend::Quaternion);
     let how = match choice {
         PoseChoice::Key(k) => Interpolation::Step(*k),
         PoseChoice::Clip { name, time_s, mode } => {

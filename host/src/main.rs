@@ -335,6 +335,7 @@ fn view(a: cli::ViewArgs) -> Result<u8, Failure> {
     let mut opts = ViewOptions {
         rate_hz: rate,
         view: a.view,
+        interp: a.interp.map(Into::into),
         stop: stop.clone(),
         ..ViewOptions::default()
     };

@@ -40,7 +40,7 @@ pub enum Action {
     CycleForwardTerminus,
     /// Cycle the reverse terminus action.
     CycleReverseTerminus,
-    /// Switch the clip state between step and lerp.
+    /// Switch the clip state between step and the smooth mode (lerp, or `--interp`'s).
     ToggleInterpolation,
     /// Cycle front, side and top views.
     NextView,
@@ -122,7 +122,7 @@ pub const BINDINGS: &[Binding] = &[
     },
     Binding {
         keys: "i",
-        help: "step / lerp interpolation",
+        help: "step / lerp (or --interp) sampling",
         actions: &[Action::ToggleInterpolation],
     },
     Binding {

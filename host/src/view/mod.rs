@@ -22,6 +22,7 @@ use crate::signals::{Signal, Stop};
 use crate::stream::Bus;
 use anyhow::Context as _;
 use armature_core::servo::Ticks;
+use armature_core::state::InterpolationMode;
 use crossterm::event::{self, Event};
 use crossterm::terminal::{self, EnterAlternateScreen, LeaveAlternateScreen};
 use ratatui::backend::{Backend, CrosstermBackend};
@@ -51,6 +52,9 @@ pub struct ViewOptions<'b, 'c> {
     pub bus: Option<ViewBus<'b, 'c>>,
     /// Frames per second (clamped to 1..=240; anything else gives the default).
     pub rate_hz: f64,
+    /// The interpolation the clip state starts in and the i key toggles with step (`None`:
+    /// start in step, toggle with lerp).
+    pub interp: Option<InterpolationMode>,
     /// The view to start with.
     pub view: ViewDir,
     /// Raised by SIGINT, SIGTERM and SIGHUP: the viewer then ends within a frame, with the
@@ -63,6 +67,7 @@ impl Default for ViewOptions<'_, '_> {
         ViewOptions {
             bus: None,
             rate_hz: DEFAULT_RATE_HZ,
+            interp: None,
             view: ViewDir::Front,
             stop: Stop::new(),
         }
@@ -120,6 +125,9 @@ impl EventSource for TerminalEvents {
 pub fn run_view(rig: &Rig, options: ViewOptions<'_, '_>) -> anyhow::Result<ViewEnd> {
     check_terminal()?;
     let mut app = App::new(rig, options.view)?;
+    if let Some(mode) = options.interp {
+        app = app.with_interpolation(mode);
+    }
     let mut bus = None;
     if let Some(b) = options.bus {
         app = app.with_streaming(Streaming::new(rig, b.target, &b.present)?);

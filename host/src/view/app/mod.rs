@@ -141,6 +141,8 @@ pub struct App<'r> {
     layout: PaneLayout,
     // Where Space resumes after a pause: the controller forgets its direction when paused.
     resume: PlaybackDirection,
+    // What the interpolation key switches to from step (lerp unless `--interp` said).
+    smooth: InterpolationMode,
     // Object-space positions of every joint in every key pose: the figure is fitted to
     // their bounds, so it neither jumps nor zooms as poses change.
     pose_points: Vec<[f32; 3]>,
@@ -171,6 +173,7 @@ impl<'r> App<'r> {
             view: Some(view),
             layout: PaneLayout::All,
             resume: PlaybackDirection::Forward,
+            smooth: InterpolationMode::Lerp,
             bounds: Bounds::EMPTY,
             pose_points,
             streaming: None,
@@ -181,6 +184,17 @@ impl<'r> App<'r> {
         };
         app.refit();
         Ok(app)
+    }
+
+    /// The clip state sampled by `mode` from now on; the interpolation key then switches
+    /// between step and `mode` (between step and lerp when `mode` is step).
+    pub fn with_interpolation(mut self, mode: InterpolationMode) -> App<'r> {
+        self.scene.mode = mode;
+        if mode != InterpolationMode::Step {
+            self.smooth = mode;
+        }
+        self.refresh();
+        self
     }
 
     /// Streams the edited state's goals from now on (see [`App::stream`]).
@@ -389,7 +403,7 @@ impl<'r> App<'r> {
             }
             Action::ToggleInterpolation => {
                 self.scene.mode = match self.scene.mode {
-                    InterpolationMode::Step => InterpolationMode::Lerp,
+                    InterpolationMode::Step => self.smooth,
                     _ => InterpolationMode::Step,
                 };
                 self.status = format!("clip state interpolation: {}", self.scene.mode);
