@@ -38,8 +38,21 @@ pub(crate) fn unit(u: f32) -> f32 {
 /// at `u = 1` exactly `[0, 0, 1, 0]`, so the curve passes through its keys exactly.
 pub fn catmull_rom_weights(u: f32, durations_s: [f32; 3]) -> [f32; 4] {
     let u = unit(u);
+    let (a, b) = tangent_shares(durations_s);
+    let v = 1.0 - u;
+    // The Hermite basis, in factored forms that are exactly 0 and 1 at the ends.
+    let h00 = (1.0 + 2.0 * u) * v * v;
+    let h10 = u * v * v;
+    let h01 = u * u * (3.0 - 2.0 * u);
+    let h11 = -(u * u * v);
+    [-a * h10, h00 - b * h11, h01 + a * h10, b * h11]
+}
+
+/// The share of each tangent's span (`d0 + d1` at the start, `d1 + d2` at the end) that the
+/// segment `d1` covers: 1/2 each for equal durations, and 1/2 for a duration that is not a
+/// positive finite number.
+pub(crate) fn tangent_shares(durations_s: [f32; 3]) -> (f32, f32) {
     let [d0, d1, d2] = durations_s;
-    // The share of each tangent's span that the segment covers: 1/2 for equal durations.
     let share = |side: f32| {
         let s = d1 / (side + d1);
         if s.is_finite() && (0.0..=1.0).contains(&s) {
@@ -48,14 +61,7 @@ pub fn catmull_rom_weights(u: f32, durations_s: [f32; 3]) -> [f32; 4] {
             0.5
         }
     };
-    let (a, b) = (share(d0), share(d2));
-    let v = 1.0 - u;
-    // The Hermite basis, in factored forms that are exactly 0 and 1 at the ends.
-    let h00 = (1.0 + 2.0 * u) * v * v;
-    let h10 = u * v * v;
-    let h01 = u * u * (3.0 - 2.0 * u);
-    let h11 = -(u * u * v);
-    [-a * h10, h00 - b * h11, h01 + a * h10, b * h11]
+    (share(d0), share(d2))
 }
 
 /// The cubic's value for one channel: the weights of [`catmull_rom_weights`] applied to

@@ -191,22 +191,14 @@ fn difference(a: Vec3, b: Vec3) -> Vec3 {
 pub fn cubic(keys: [Quat; 4], durations_s: [f32; 3], u: f32) -> Quat {
     let u = crate::curve::unit(u);
     let [q0, q1, q2, q3] = keys;
-    let [d0, d1, d2] = durations_s;
-    let share = |side: f32| {
-        let s = d1 / (side + d1);
-        if s.is_finite() && (0.0..=1.0).contains(&s) {
-            s
-        } else {
-            0.5
-        }
-    };
+    let (start_share, end_share) = crate::curve::tangent_shares(durations_s);
     // The tangents times the segment's duration over 3: the Bézier control offsets.
     let forward = q1.conjugate().compose(q2).log();
     let backward = q1.conjugate().compose(q0).log();
-    let w1 = scaled(difference(forward, backward), share(d0) / 3.0);
+    let w1 = scaled(difference(forward, backward), start_share / 3.0);
     let into = q2.conjugate().compose(q3).log();
     // log(q2⁻¹ q1) is −log(q1⁻¹ q2): the same arc seen from its other end.
-    let w3 = scaled(sum(into, forward), share(d2) / 3.0);
+    let w3 = scaled(sum(into, forward), end_share / 3.0);
     let a = q1.compose(Quat::exp(w1));
     let b = q2.compose(Quat::exp(scaled(w3, -1.0)));
     let w2 = a.conjugate().compose(b).log();

@@ -387,39 +387,21 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
         b: Option<&[SpatialPose]>,
         u: f32,
     ) {
-        let n = self.count();
-        let channels = pool.all_channels();
-        let quaternions = self.rotations == RotationBlend::Quaternion
-            && pool.has_multi_axis_rotations()
-            && u > 0.0
-            && u < 1.0;
-        let base = pool.base_pose().spatial_poses;
-        let order = pool.euler_order();
-        for (i, (sample, ch)) in self.sample[..n].iter_mut().zip(channels).enumerate() {
-            let blend = if *ch == Channels::NONE {
-                SpatialPose::IDENTITY
-            } else {
-                let (x, y) = (at(a, i), at(b, i));
-                let mut blend = x.lerp(&y, u);
-                if quaternions && ch.rotation_axis_count() > 1 {
-                    blend.rotation_deg = rotation_delta(
-                        base[i].rotation_deg,
-                        &[x.rotation_deg, y.rotation_deg],
-                        blend.rotation_deg,
-                        order,
-                        *ch,
-                        |[qa, qb]| qa.slerp(qb, u),
-                    );
-                }
-                blend
-            };
-            // Field by field, so that the identity matrix is stored straight from
-            // registers rather than copied through the stack with the rest.
-            sample.transform = Mat4::IDENTITY;
-            sample.rotation_deg = blend.rotation_deg;
-            sample.scale = blend.scale;
-            sample.translation = blend.translation;
-        }
+        self.fill_sample(pool, u, |i, ch, quaternion| {
+            let (x, y) = (at(a, i), at(b, i));
+            let mut blend = x.lerp(&y, u);
+            if let Some((base, order)) = quaternion {
+                blend.rotation_deg = rotation_delta(
+                    base,
+                    &[x.rotation_deg, y.rotation_deg],
+                    blend.rotation_deg,
+                    order,
+                    ch,
+                    |[qa, qb]| qa.slerp(qb, u),
+                );
+            }
+            blend
+        });
     }
 
     /// The cubic through four key-pose deltas into the sample, `u` already in `0..=1`.
@@ -430,45 +412,70 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
         durations_s: [f32; 3],
         u: f32,
     ) {
+        let w = catmull_rom_weights(u, durations_s);
+        self.fill_sample(pool, u, |i, ch, quaternion| {
+            let p = keys.map(|k| at(k, i));
+            // A value the four keys share is kept as it is: the weights sum to 1 only up to
+            // rounding, and a joint at rest (or a scale of 1) must stay exact.
+            let channel = |get: fn(&SpatialPose) -> Vec3, a: usize| {
+                let v = p.map(|k| get(&k)[a]);
+                if v[1..].iter().all(|x| *x == v[0]) {
+                    v[0]
+                } else {
+                    curve::cubic(v, w)
+                }
+            };
+            let mut out = SpatialPose::IDENTITY;
+            for a in 0..3 {
+                out.rotation_deg[a] = channel(|k| k.rotation_deg, a);
+                out.scale[a] = channel(|k| k.scale, a);
+                out.translation[a] = channel(|k| k.translation, a);
+            }
+            if let Some((base, order)) = quaternion {
+                out.rotation_deg = rotation_delta(
+                    base,
+                    &p.map(|k| k.rotation_deg),
+                    out.rotation_deg,
+                    order,
+                    ch,
+                    |q| quat::cubic(q, durations_s, u),
+                );
+            }
+            out
+        });
+    }
+
+    /// Fills the sample node by node with `blend(node, channels, quaternion)`; nodes without
+    /// channels get the identity. `quaternion` is the node's base rotation and the Euler
+    /// order when its rotation is to blend as a quaternion: a multi-axis node of a state
+    /// that says so, strictly between the keys (at `u` 0 and 1 the keys are exact already).
+    fn fill_sample<const P: usize>(
+        &mut self,
+        pool: &HierarchicalPosePool<'_, N, P>,
+        u: f32,
+        mut blend: impl FnMut(usize, Channels, Option<(Vec3, EulerOrder)>) -> SpatialPose,
+    ) {
         let n = self.count();
-        let channels = pool.all_channels();
         let quaternions = self.rotations == RotationBlend::Quaternion
             && pool.has_multi_axis_rotations()
             && u > 0.0
             && u < 1.0;
         let base = pool.base_pose().spatial_poses;
         let order = pool.euler_order();
-        let w = catmull_rom_weights(u, durations_s);
-        for (i, (sample, ch)) in self.sample[..n].iter_mut().zip(channels).enumerate() {
-            let mut out = SpatialPose::IDENTITY;
-            if *ch != Channels::NONE {
-                let p = keys.map(|k| at(k, i));
-                // A value the four keys share is kept as it is: the weights sum to 1 only up
-                // to rounding, and a joint at rest (or a scale of 1) must stay exact.
-                let channel = |get: fn(&SpatialPose) -> Vec3, a: usize| {
-                    let v = p.map(|k| get(&k)[a]);
-                    if v[1..].iter().all(|x| *x == v[0]) {
-                        v[0]
-                    } else {
-                        curve::cubic(v, w)
-                    }
-                };
-                for a in 0..3 {
-                    out.rotation_deg[a] = channel(|k| k.rotation_deg, a);
-                    out.scale[a] = channel(|k| k.scale, a);
-                    out.translation[a] = channel(|k| k.translation, a);
-                }
-                if quaternions && ch.rotation_axis_count() > 1 {
-                    out.rotation_deg = rotation_delta(
-                        base[i].rotation_deg,
-                        &p.map(|k| k.rotation_deg),
-                        out.rotation_deg,
-                        order,
-                        *ch,
-                        |q| quat::cubic(q, durations_s, u),
-                    );
-                }
-            }
+        for (i, (sample, ch)) in self.sample[..n]
+            .iter_mut()
+            .zip(pool.all_channels())
+            .enumerate()
+        {
+            let out = if *ch == Channels::NONE {
+                SpatialPose::IDENTITY
+            } else {
+                let quaternion = (quaternions && ch.rotation_axis_count() > 1)
+                    .then(|| (base.get(i).map_or([0.0; 3], |b| b.rotation_deg), order));
+                blend(i, *ch, quaternion)
+            };
+            // Field by field, so that the identity matrix is stored straight from
+            // registers rather than copied through the stack with the rest.
             sample.transform = Mat4::IDENTITY;
             sample.rotation_deg = out.rotation_deg;
             sample.scale = out.scale;
