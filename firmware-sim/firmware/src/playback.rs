@@ -28,8 +28,42 @@ pub const SERVO_COUNT: usize = rig::SERVO_COUNT;
 pub const CLIP: ClipIndex = ClipIndex(0);
 /// Its name, as the rig file and the host call it.
 pub const CLIP_NAME: &str = "demo";
-/// How the player samples the pose pool between keyframes.
-pub const MODE: InterpolationMode = InterpolationMode::Lerp;
+/// How the player samples the pose pool between keyframes: `ARMATURE_FW_INTERP` at build
+/// time (`step`, `lerp`, `smoothstep` or `cubic`, the host's `--interp` names), else lerp.
+/// A build-time choice, like the clip: the firmware has no command line.
+pub const MODE: InterpolationMode = match option_env!("ARMATURE_FW_INTERP") {
+    Some(name) => mode_named(name),
+    None => InterpolationMode::Lerp,
+};
+
+/// The mode called `name`; any other name fails the build.
+const fn mode_named(name: &str) -> InterpolationMode {
+    let mut i = 0;
+    while i < InterpolationMode::ALL.len() {
+        let mode = InterpolationMode::ALL[i];
+        if same_text(mode.name(), name) {
+            return mode;
+        }
+        i += 1;
+    }
+    panic!("ARMATURE_FW_INTERP must be step, lerp, smoothstep or cubic")
+}
+
+/// `a == b`, usable in a `const`.
+const fn same_text(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
 /// Clip time per tick: one period of the 100 Hz tick, fixed (never measured), so playback is
 /// the same on every run and on the host.
 pub const TICK_DT_S: f32 = 0.01;
