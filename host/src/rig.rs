@@ -7,6 +7,10 @@
 //! The core types refer to their hierarchy and keyframe pool by reference. A loaded rig lives
 //! for the rest of the process (one rig per run of the CLI), so those two are leaked to get
 //! `'static` references instead of making `Rig` self-referential.
+//!
+//! A clip's optional `layer` (a second clip played on top of it) is read in `layer.rs`.
+
+mod layer;
 
 use armature_core::clip::{
     ClipIndex, ClipPool, ClipSpec, KeyframeIndex, KeyframePool, TerminusAction,
@@ -147,6 +151,8 @@ pub struct Rig {
     pub baud: u32,
     /// Largest change of a goal between two frames, ticks (`None`: unlimited).
     pub max_step_ticks: Option<u32>,
+    /// Each clip's layer, by clip index (`None`: the clip plays alone).
+    pub layers: Vec<Option<armature_core::layer::LayerSpec<MAX_JOINTS>>>,
 }
 
 impl fmt::Debug for Rig {
@@ -301,6 +307,7 @@ struct ClipFile {
     keyframes: Spanned<Vec<KeyframeFile>>,
     forward: Option<Spanned<String>>,
     reverse: Option<Spanned<String>>,
+    layer: Option<layer::LayerFile>,
 }
 
 #[derive(Deserialize)]
@@ -449,6 +456,15 @@ impl Loader<'_> {
             angle_unit,
         )?;
         let clips = self.clips(&file, &pose_names)?;
+        let layers = layer::layers(
+            &file
+                .clips
+                .iter()
+                .map(|c| (c.name.get_ref().as_str(), c.layer.as_ref()))
+                .collect::<Vec<_>>(),
+            hierarchy,
+            &|span, message| self.err(span, message),
+        )?;
         let servo_map = self.servos(&file, &joint_index, &channels, angle_unit)?;
 
         let baud = match file.bus.as_ref().and_then(|b| b.baud.as_ref()) {
@@ -500,6 +516,7 @@ impl Loader<'_> {
             servo_map,
             baud,
             max_step_ticks,
+            layers,
         })
     }
 
