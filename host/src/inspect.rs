@@ -4,6 +4,7 @@
 //! stable.
 
 use crate::rig::{Rig, MAX_JOINTS};
+use crate::stream::HostLayer;
 use armature_core::clip::ClipController;
 use armature_core::pool::PoseIndex;
 use armature_core::pose::SpatialPose;
@@ -127,6 +128,9 @@ pub enum PoseError {
     /// The hierarchy update failed (cannot happen for a loaded rig).
     #[error("four-phase update")]
     State(#[from] armature_core::state::StateError),
+    /// The clip's layer could not be played (cannot happen for a loaded rig).
+    #[error("layer")]
+    Layer(#[from] armature_core::layer::LayerError),
 }
 
 /// Resolves a key pose given by name or by index.
@@ -192,10 +196,22 @@ pub fn compute(
                 .ok_or_else(|| PoseError::UnknownClip(name.clone(), rig.clip_names().join(", ")))?;
             let mut c = ClipController::new("pose", &rig.clips, clip)?;
             c.update(*time_s as f32)?;
+            // A layered clip shows its layer at the same time, blended as play blends it.
+            if let Some(spec) = rig.layer(clip) {
+                let mut layer = HostLayer::new(&rig.pool, &rig.clips, spec)?;
+                layer.update(*time_s as f32)?;
+                layer.update_state(&rig.pool, *mode, c.interpolation(*mode), &mut state)?;
+                return Ok((report(rig, &state), state));
+            }
             c.interpolation(*mode)
         }
     };
     state.update(&rig.pool, how)?;
+    Ok((report(rig, &state), state))
+}
+
+/// The report of a state's poses, joint by joint and servo by servo.
+fn report(rig: &Rig, state: &HierarchyState<'_, MAX_JOINTS>) -> PoseReport {
     let unit = rig.angle_unit;
     let angles = |v: [f32; 3]| v.map(|d| unit.from_degrees(decimal(d)));
     let trs = |p: &SpatialPose| Trs {
@@ -231,16 +247,13 @@ pub fn compute(
         })
         .collect();
     let servos = servo_reports(rig, state.local().spatial_poses);
-    Ok((
-        PoseReport {
-            rig: rig.name.clone(),
-            euler_order: rig.pool.euler_order().name().to_string(),
-            angle_unit: unit.name().to_string(),
-            joints,
-            servos,
-        },
-        state,
-    ))
+    PoseReport {
+        rig: rig.name.clone(),
+        euler_order: rig.pool.euler_order().name().to_string(),
+        angle_unit: unit.name().to_string(),
+        joints,
+        servos,
+    }
 }
 
 fn v3(v: &[f64; 3]) -> String {

@@ -24,6 +24,7 @@ use crate::signals::{Signal, Stop};
 use armature_core::clip::ClipIndex;
 use armature_core::dynamixel::bus::{Micros, ReadFault, Reading, ServoBus};
 use armature_core::dynamixel::ServoId;
+use armature_core::layer::ClipLayer;
 use armature_core::playback::{GoalCounts, GoalStage, PlaybackError, Player};
 use armature_core::servo::Ticks;
 use armature_core::state::InterpolationMode;
@@ -37,6 +38,9 @@ pub type Bus<'b> = dyn ServoBus<Error = BusError> + 'b;
 
 /// The player at the host rig's capacities.
 pub type HostPlayer<'r> = Player<'r, MAX_JOINTS, MAX_KEYFRAMES, MAX_CLIPS, MAX_SERVOS>;
+
+/// A clip layer at the host rig's capacities.
+pub type HostLayer<'r> = ClipLayer<'r, MAX_JOINTS, MAX_KEYFRAMES, MAX_CLIPS>;
 
 /// What happens to torque when streaming ends, whatever the reason.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -530,6 +534,13 @@ fn run_frames(
     let playback = rig.playback();
     let mut player = HostPlayer::new(&playback, opts.clip, opts.interpolation)?;
     player.start(&playback, present)?;
+    // A clip's layer (its rig file's `layer`) is blended in by core's player, before the
+    // goal stage: the limits and the step limit hold for the layered pose.
+    let mut layer = rig
+        .layer(opts.clip)
+        .map(|spec| HostLayer::new(&rig.pool, &rig.clips, spec))
+        .transpose()
+        .map_err(PlaybackError::from)?;
     let ids = rig.servo_ids();
     let rate = opts.rate_hz;
     let period_s = (1.0 / rate) as f32;
@@ -554,7 +565,10 @@ fn run_frames(
         }
         let dt = (k - stepped_to) as f32 * period_s;
         stepped_to = k;
-        player.step(&playback, dt)?;
+        match layer.as_mut() {
+            Some(layer) => player.step_layered(&playback, dt, layer)?,
+            None => player.step(&playback, dt)?,
+        };
         let due = deadline(start, k, rate);
         if let Some(signal) = clock.sleep_until(due, stop) {
             return Ok(Some(signal));

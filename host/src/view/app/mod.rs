@@ -162,6 +162,8 @@ impl<'r> App<'r> {
             return Err(AppError::NoClips(rig.name.clone()));
         }
         let scene = LabScene::new(&rig.pool, &rig.clips, ClipIndex(0), InterpolationMode::Step)?;
+        let mut scene = scene;
+        scene.layer = layer_of(rig, ClipIndex(0));
         let pose_points = all_pose_points(rig);
         let camera = view.camera();
         let mut app = App {
@@ -378,6 +380,9 @@ impl<'r> App<'r> {
                 };
                 match self.scene.controller.set_clip(ClipIndex(next)) {
                     Ok(()) => {
+                        // The clip's own layer, from its start (a clip played by a terminus
+                        // action keeps the layer of the clip chosen here).
+                        self.scene.layer = layer_of(self.rig, ClipIndex(next));
                         self.status = format!(
                             "clip {} \"{}\"",
                             next,
@@ -560,6 +565,13 @@ pub fn positions_of(rig: &Rig, state: &State<'_>) -> Vec<Option<[f32; 3]>> {
                 .filter(|p| p.iter().all(|c| c.is_finite()))
         })
         .collect()
+}
+
+/// The layer `clip` plays on top of itself (its rig file's `layer`), at its start.
+fn layer_of(rig: &Rig, clip: ClipIndex) -> Option<crate::stream::HostLayer<'_>> {
+    let spec = rig.layer(clip)?;
+    // A loaded rig's layers are checked against it, so this cannot fail.
+    crate::stream::HostLayer::new(&rig.pool, &rig.clips, spec).ok()
 }
 
 /// Every joint position of every pose in the rig's pool (the base pose and each key pose).

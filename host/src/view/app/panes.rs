@@ -145,8 +145,15 @@ impl App<'_> {
             }
             SceneState::Animated => {
                 let c = &self.scene.controller;
+                let layer = self.scene.layer.as_ref().map_or(String::new(), |l| {
+                    format!(
+                        " + {} layer {}",
+                        l.spec().blend,
+                        l.controller().clip().name().as_str()
+                    )
+                });
                 format!(
-                    "keyframe {} {} ({})",
+                    "keyframe {} {} ({}){layer}",
                     c.keyframe_index(),
                     self.pose_name(c.keyframe().pose()),
                     self.scene.mode
@@ -168,7 +175,7 @@ impl App<'_> {
                 " (clip's)"
             }
         };
-        vec![
+        let mut lines = vec![
             format!(
                 "controller \"{}\" -> state \"{}\"",
                 c.name().as_str(),
@@ -214,6 +221,44 @@ impl App<'_> {
                 self.terminus_text(c.reverse_terminus()),
                 marked(rev)
             ),
+        ];
+        lines.extend(self.layer_lines());
+        lines
+    }
+
+    /// The clip state's layer, if its clip has one: what it plays, how it joins, where it
+    /// is (none without a layer).
+    pub fn layer_lines(&self) -> Vec<String> {
+        let Some(layer) = self.scene.layer.as_ref() else {
+            return Vec::new();
+        };
+        let c = layer.controller();
+        let kf = c.keyframe();
+        let count = self.rig.hierarchy.count();
+        let weights = &layer.spec().joint_weights[..count];
+        let on = weights.iter().filter(|w| **w > 0.0).count();
+        let most = weights.iter().copied().fold(0.0f32, f32::max);
+        vec![
+            format!(
+                "layer: clip {} \"{}\", {} on {} of {} joints (weight {:.2})",
+                c.clip_index(),
+                c.clip().name().as_str(),
+                layer.spec().blend,
+                on,
+                count,
+                most
+            ),
+            format!(
+                "  keyframe {} (pose {} \"{}\"): {:.3} of {:.3} s, clip time {:.3} of {:.3} s, {}",
+                c.keyframe_index(),
+                kf.pose(),
+                self.pose_name(kf.pose()),
+                c.keyframe_time_s(),
+                kf.duration_s(),
+                c.clip_time_s(),
+                c.clip().duration_s(),
+                c.direction()
+            ),
         ]
     }
 
@@ -250,6 +295,20 @@ impl App<'_> {
                 pose_text(delta)
             ),
         });
+        if let (Some(layer), SceneState::Animated) = (self.scene.layer.as_ref(), self.edited) {
+            let w = layer
+                .spec()
+                .joint_weights
+                .get(info.index.get())
+                .copied()
+                .unwrap_or(0.0);
+            lines.push(format!(
+                "  layer:     {} weight {:.2} from \"{}\"",
+                layer.spec().blend,
+                w,
+                layer.controller().clip().name().as_str()
+            ));
+        }
         let p = info.object_position;
         lines.push(format!(
             "  object position: ({:.3}, {:.3}, {:.3})",
