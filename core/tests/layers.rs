@@ -25,12 +25,7 @@ fn alone(clip: ClipIndex, mode: InterpolationMode, frames: usize) -> Vec<Vec<[f3
         .map(|f| {
             ctl.update(if f == 0 { 0.0 } else { 0.01 }).unwrap();
             state.update(&arm::POOL, ctl.interpolation(mode)).unwrap();
-            state
-                .local()
-                .spatial_poses
-                .iter()
-                .map(|p| p.rotation_deg)
-                .collect()
+            rotations(&state)
         })
         .collect()
 }
@@ -45,14 +40,18 @@ fn layered(spec: LayerSpec<N>, mode: InterpolationMode, frames: usize) -> Vec<Ve
                 .step_layered(&arm::RIG, if f == 0 { 0.0 } else { 0.01 }, &mut layer)
                 .unwrap();
             assert!(!flags.held);
-            player
-                .state()
-                .local()
-                .spatial_poses
-                .iter()
-                .map(|p| p.rotation_deg)
-                .collect()
+            rotations(player.state())
         })
+        .collect()
+}
+
+/// Every joint's local rotation.
+fn rotations(state: &HierarchyState<'_, N>) -> Vec<[f32; 3]> {
+    state
+        .local()
+        .spatial_poses
+        .iter()
+        .map(|p| p.rotation_deg)
         .collect()
 }
 
@@ -111,14 +110,7 @@ fn the_scene_blends_the_layer_as_the_player_does() {
     scene.layer = Some(Layer::new(&arm::POOL, &arm::CLIP_POOL, spec).unwrap());
     for (f, frame) in got.iter().enumerate() {
         scene.update(if f == 0 { 0.0 } else { 0.01 }).unwrap();
-        let shown: Vec<[f32; 3]> = scene
-            .animated
-            .local()
-            .spatial_poses
-            .iter()
-            .map(|p| p.rotation_deg)
-            .collect();
-        assert_eq!(&shown, frame, "frame {f}");
+        assert_eq!(&rotations(&scene.animated), frame, "frame {f}");
     }
 }
 

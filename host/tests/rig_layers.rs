@@ -35,6 +35,30 @@ fn arm_with(layer: &str) -> String {
 const MASK: &str = r#"{ clip = "wave", blend = "mask", joints = ["joint3"] }"#;
 const LAYERED: ClipIndex = ClipIndex(4);
 
+/// The layered arm written to a fresh file of its own.
+fn layered_file(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("armature-layers-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("layered.toml");
+    std::fs::write(&path, arm_with(MASK)).unwrap();
+    path
+}
+
+/// Runs the binary on `args`; its standard output when it succeeds.
+fn armature(args: &[&std::ffi::OsStr]) -> Vec<u8> {
+    let out = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
 fn load(text: &str) -> Result<Rig, String> {
     Rig::from_toml(text, Path::new("layered.toml")).map_err(|e| e.to_string())
 }
@@ -118,28 +142,26 @@ fn expected(rig: &Rig, frames: usize, rate_hz: f64, start: &[Ticks]) -> Vec<Vec<
 
 #[test]
 fn play_sends_the_layered_goals() {
-    let dir = std::env::temp_dir().join(format!("armature-layers-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("layered.toml");
-    std::fs::write(&path, arm_with(MASK)).unwrap();
+    let path = layered_file("play");
     let rig = Rig::load(&path).unwrap();
     let bus =
         VirtualBus::start(BusConfig::new(&ARM_IDS, &XM430_W350).unwrap().with_seed(5)).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_armature"))
-        .arg("play")
-        .arg(&path)
-        .arg("--port")
-        .arg(bus.path())
-        .args(["--clip", "look_and_wave", "--rate", "20", "--duration", "2"])
-        .args(["--interp", "cubic"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let args = [
+        "play",
+        "--port",
+        "--clip",
+        "look_and_wave",
+        "--rate",
+        "20",
+        "--duration",
+        "2",
+        "--interp",
+        "cubic",
+    ];
+    let mut argv: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).collect();
+    argv.insert(1, path.as_os_str());
+    argv.insert(3, bus.path().as_os_str());
+    armature(&argv);
     let start: Vec<Ticks> = ARM_IDS
         .iter()
         .map(|&i| Ticks(bus.goal_positions(ServoId::new(i).unwrap())[0]))
@@ -159,31 +181,23 @@ fn play_sends_the_layered_goals() {
 fn pose_and_the_viewer_show_the_layer() {
     let rig = load(&arm_with(MASK)).unwrap();
     // pose: the layered clip at 0.7 s, as the player blends it.
-    let dir = std::env::temp_dir().join(format!("armature-layers-pose-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("layered.toml");
-    std::fs::write(&path, arm_with(MASK)).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_armature"))
-        .arg("pose")
-        .arg(&path)
-        .args([
-            "--clip",
-            "look_and_wave",
-            "--time",
-            "0.7",
-            "--interp",
-            "lerp",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let path = layered_file("pose");
+    let mut argv: Vec<&std::ffi::OsStr> = [
+        "pose",
+        "--clip",
+        "look_and_wave",
+        "--time",
+        "0.7",
+        "--interp",
+        "lerp",
+        "--json",
+    ]
+    .iter()
+    .map(std::ffi::OsStr::new)
+    .collect();
+    argv.insert(1, path.as_os_str());
+    let out = armature(&argv);
+    let report: serde_json::Value = serde_json::from_slice(&out).unwrap();
     let mut ctl = armature_core::clip::ClipController::new("t", &rig.clips, LAYERED).unwrap();
     ctl.update(0.7).unwrap();
     let mut layer = HostLayer::new(&rig.pool, &rig.clips, rig.layer(LAYERED).unwrap()).unwrap();
