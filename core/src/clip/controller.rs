@@ -556,10 +556,15 @@ impl<'a, const K: usize, const C: usize> ClipController<'a, K, C> {
                 }
                 TerminusAction::Stop => (current.pose(), current.duration_s()),
                 TerminusAction::PingPong => (self.next_pose(), current.duration_s()),
-                TerminusAction::Play(target) => {
-                    let last = keyframes.at(self.clips.at(target).last());
-                    (last.pose(), last.duration_s())
-                }
+                // Targets are checked when set, against a pool that cannot change; a
+                // missing one would clamp, as a stop does.
+                TerminusAction::Play(target) => match self.clips.clip(target) {
+                    Some(other) => {
+                        let last = keyframes.at(other.last());
+                        (last.pose(), last.duration_s())
+                    }
+                    None => (current.pose(), current.duration_s()),
+                },
             }
         };
         let (after_s, after) = if k < clip.last() {
@@ -570,10 +575,10 @@ impl<'a, const K: usize, const C: usize> ClipController<'a, K, C> {
                 TerminusAction::Stop | TerminusAction::PingPong => {
                     (current.duration_s(), current.pose())
                 }
-                TerminusAction::Play(target) => {
-                    let next = self.clips.at(target);
-                    self.after(next, next.first())
-                }
+                TerminusAction::Play(target) => match self.clips.clip(target) {
+                    Some(next) => self.after(next, next.first()),
+                    None => (current.duration_s(), current.pose()),
+                },
             }
         };
         KeyNeighbours {
