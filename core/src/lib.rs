@@ -8,11 +8,16 @@
 //! - [`pose`]: spatial poses (rotation, scale, translation, their matrix), channels,
 //!   Euler orders; [`math`]: the 4x4 matrices under them;
 //! - [`pool`]: a hierarchy's base pose and key poses (deltas from the base);
+//! - [`curve`]: smoothstep and the non-uniform Catmull-Rom weights; [`quat`]: quaternions
+//!   for multi-axis rotations (slerp, the rotations' cubic, the way back to Euler angles);
+//! - [`blend`]: the blend operations on spatial and hierarchical poses, as jobs (identity,
+//!   copy, invert, concat, lerp, scale, N-way, additive, masked);
 //! - [`state`]: hierarchy states (sample, local, object, object-inverse) and the four-phase
 //!   update: interpolate, concatenate, convert, forward kinematics; [`kinematics`]: FK,
 //!   the object-space inverse and IK (local from object);
 //! - [`clip`]: keyframes, clips and the clip controller that says which key poses to
-//!   blend when; [`scene`]: the lab's three states of one pose pool;
+//!   blend when; [`layer`]: a second clip played on top of the first, additively or by
+//!   mask; [`scene`]: the lab's three states of one pose pool;
 //! - [`servo`]: joint angle to goal ticks and back, joint limits, the goal shaper (limits,
 //!   then at most `max_step_ticks` a frame);
 //! - [`playback`]: the one pipeline from a clip to a goal frame (clip controller ->
@@ -98,14 +103,18 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod blend;
 pub mod clip;
+pub mod curve;
 pub mod dynamixel;
 pub mod hierarchy;
 pub mod kinematics;
+pub mod layer;
 pub mod math;
 pub mod playback;
 pub mod pool;
 pub mod pose;
+pub mod quat;
 pub mod rigs;
 pub mod scene;
 pub mod servo;

@@ -8,11 +8,12 @@
 //! configuration of a rig can be posed and checked.
 
 use crate::rig::{Rig, MAX_JOINTS};
+use crate::stream::HostLayer;
 use armature_core::clip::ClipController;
 use armature_core::hierarchy::NodeIndex;
 use armature_core::pool::PoseIndex;
 use armature_core::pose::{Channels, SpatialPose};
-use armature_core::state::{HierarchyState, Interpolation, InterpolationMode};
+use armature_core::state::{HierarchyState, Interpolation, InterpolationMode, RotationBlend};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -28,7 +29,7 @@ pub enum PoseChoice {
         name: String,
         /// Clip time, seconds.
         time_s: f64,
-        /// Step or lerp.
+        /// Step, lerp, smoothstep or cubic.
         mode: InterpolationMode,
     },
     /// Another choice with some channel values set by hand (`--angles`).
@@ -349,6 +350,9 @@ pub enum PoseError {
     /// An `--angles` item cannot be used.
     #[error("{0}")]
     Values(String),
+    /// The clip's layer could not be played (cannot happen for a loaded rig).
+    #[error("layer")]
+    Layer(#[from] armature_core::layer::LayerError),
 }
 
 /// Resolves a key pose given by name or by index.
@@ -400,7 +404,9 @@ pub fn compute(
     rig: &Rig,
     choice: &PoseChoice,
 ) -> Result<(PoseReport, HierarchyState<'static, MAX_JOINTS>), PoseError> {
-    let mut state = HierarchyState::new(rig.hierarchy);
+    // Multi-axis rotations blend as playback blends them.
+    let mut state =
+        HierarchyState::new(rig.hierarchy).with_rotation_blend(RotationBlend::Quaternion);
     let mut values: Vec<&ChannelValue> = Vec::new();
     let mut choice = choice;
     while let PoseChoice::Set { on, values: v } = choice {
@@ -419,6 +425,19 @@ pub fn compute(
                 .ok_or_else(|| PoseError::UnknownClip(name.clone(), rig.clip_names().join(", ")))?;
             let mut c = ClipController::new("pose", &rig.clips, clip)?;
             c.update(*time_s as f32)?;
+            // A layered clip shows its layer at the same time, blended as play blends it.
+            if let Some(spec) = rig.layer(clip) {
+                if !values.is_empty() {
+                    return Err(PoseError::Values(format!(
+                        "--angles cannot be set on clip '{name}', which plays a layer; give \
+                         --key, or a clip without one"
+                    )));
+                }
+                let mut layer = HostLayer::new(&rig.pool, &rig.clips, spec)?;
+                layer.update(*time_s as f32)?;
+                layer.update_state(&rig.pool, *mode, c.interpolation(*mode), &mut state)?;
+                return Ok((report(rig, &state), state));
+            }
             c.interpolation(*mode)
         }
         PoseChoice::Set { .. } => Interpolation::Step(PoseIndex::BASE),
@@ -441,6 +460,11 @@ pub fn compute(
             .map_or_else(|| i.to_string(), |n| n.name.as_str().to_string());
         return Err(PoseError::Overflow(name));
     }
+    Ok((report(rig, &state), state))
+}
+
+/// The report of a state's poses, joint by joint and servo by servo.
+fn report(rig: &Rig, state: &HierarchyState<'_, MAX_JOINTS>) -> PoseReport {
     let unit = rig.angle_unit;
     let angles = |v: [f32; 3]| v.map(|d| unit.from_degrees(decimal(d)));
     let trs = |p: &SpatialPose| Trs {
@@ -477,16 +501,13 @@ pub fn compute(
         })
         .collect();
     let servos = servo_reports(rig, state.local().spatial_poses);
-    Ok((
-        PoseReport {
-            rig: rig.name.clone(),
-            euler_order: rig.pool.euler_order().name().to_string(),
-            angle_unit: unit.name().to_string(),
-            joints,
-            servos,
-        },
-        state,
-    ))
+    PoseReport {
+        rig: rig.name.clone(),
+        euler_order: rig.pool.euler_order().name().to_string(),
+        angle_unit: unit.name().to_string(),
+        joints,
+        servos,
+    }
 }
 
 /// A column of the table: three decimals, or scientific notation from 1e5 on, so that a

@@ -235,7 +235,7 @@ fn cases() -> Vec<Case> {
         case(&["play", "{arm}", "--clip", "nope"], 2, "unknown clip 'nope' (the rig has: demo, reach, look_around, wave)"),
         case(&["play", "{arm}", "--clip", ""], 2, "unknown clip ''"),
         case(&["play", "{arm}", "--clip", "ünï 🤖"], 2, "unknown clip 'ünï 🤖'"),
-        case(&["play", "{arm}", "--interp", "cubic"], 2, "invalid value 'cubic' for '--interp <INTERP>'"),
+        case(&["play", "{arm}", "--interp", "bezier"], 2, "invalid value 'bezier' for '--interp <INTERP>'"),
         case(&["play", "{arm}", "--on-exit", "explode"], 2, "invalid value 'explode' for '--on-exit <ON_EXIT>'"),
         case(&["play", "{arm}", "--speed", "2"], 2, "unexpected argument '--speed'"),
         case(&["play"], 2, "the following required arguments were not provided"),

@@ -122,6 +122,15 @@ impl Loader<'_> {
         let (keyframes, clip_plans) = self.clips(&file, &pose_names)?;
         let servo_map = self.servos(&file, &joints.index, &joints.channels, angle_unit)?;
         let (baud, max_step_ticks) = self.bus(&file)?;
+        let layers = super::layer::layers(
+            &file
+                .clips
+                .iter()
+                .map(|c| (c.name.get_ref().as_str(), c.layer.as_ref()))
+                .collect::<Vec<_>>(),
+            &joints.hierarchy,
+            &|span, message| self.err(span, message),
+        )?;
 
         // Every check has passed; only now are the hierarchy and the keyframes leaked, so a
         // file that fails to load leaks nothing (the fuzz test loads a million of them).
@@ -147,6 +156,7 @@ impl Loader<'_> {
             servo_map,
             baud,
             max_step_ticks,
+            layers,
         })
     }
 

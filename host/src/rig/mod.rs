@@ -15,6 +15,7 @@
 
 mod clips;
 mod convert;
+mod layer;
 mod load;
 mod schema;
 mod servos;
@@ -114,6 +115,8 @@ pub struct Rig {
     pub baud: u32,
     /// Largest change of a goal between two frames, ticks (`None`: unlimited).
     pub max_step_ticks: Option<u32>,
+    /// Each clip's layer, by clip index (`None`: the clip plays alone).
+    pub layers: Vec<Option<armature_core::layer::LayerSpec<MAX_JOINTS>>>,
 }
 
 impl fmt::Debug for Rig {

@@ -78,6 +78,7 @@ pub(super) struct ClipFile {
     pub keyframes: Spanned<Vec<KeyframeFile>>,
     pub forward: Option<Spanned<String>>,
     pub reverse: Option<Spanned<String>>,
+    pub layer: Option<super::layer::LayerFile>,
 }
 
 /// One keyframe of a clip.

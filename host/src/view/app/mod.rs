@@ -141,6 +141,8 @@ pub struct App<'r> {
     layout: PaneLayout,
     // Where Space resumes after a pause: the controller forgets its direction when paused.
     resume: PlaybackDirection,
+    // What the interpolation key switches to from step (lerp unless `--interp` said).
+    smooth: InterpolationMode,
     // Object-space positions of every joint in every key pose: the figure is fitted to
     // their bounds, so it neither jumps nor zooms as poses change.
     pose_points: Vec<[f32; 3]>,
@@ -160,6 +162,8 @@ impl<'r> App<'r> {
             return Err(AppError::NoClips(rig.name.clone()));
         }
         let scene = LabScene::new(&rig.pool, &rig.clips, ClipIndex(0), InterpolationMode::Step)?;
+        let mut scene = scene;
+        scene.layer = layer_of(rig, ClipIndex(0));
         let pose_points = all_pose_points(rig);
         let camera = view.camera();
         let mut app = App {
@@ -171,6 +175,7 @@ impl<'r> App<'r> {
             view: Some(view),
             layout: PaneLayout::All,
             resume: PlaybackDirection::Forward,
+            smooth: InterpolationMode::Lerp,
             bounds: Bounds::EMPTY,
             pose_points,
             streaming: None,
@@ -181,6 +186,17 @@ impl<'r> App<'r> {
         };
         app.refit();
         Ok(app)
+    }
+
+    /// The clip state sampled by `mode` from now on; the interpolation key then switches
+    /// between step and `mode` (between step and lerp when `mode` is step).
+    pub fn with_interpolation(mut self, mode: InterpolationMode) -> App<'r> {
+        self.scene.mode = mode;
+        if mode != InterpolationMode::Step {
+            self.smooth = mode;
+        }
+        self.refresh();
+        self
     }
 
     /// Streams the edited state's goals from now on (see [`App::stream`]).
@@ -364,6 +380,9 @@ impl<'r> App<'r> {
                 };
                 match self.scene.controller.set_clip(ClipIndex(next)) {
                     Ok(()) => {
+                        // The clip's own layer, from its start (a clip played by a terminus
+                        // action keeps the layer of the clip chosen here).
+                        self.scene.layer = layer_of(self.rig, ClipIndex(next));
                         self.status = format!(
                             "clip {} \"{}\"",
                             next,
@@ -389,8 +408,8 @@ impl<'r> App<'r> {
             }
             Action::ToggleInterpolation => {
                 self.scene.mode = match self.scene.mode {
-                    InterpolationMode::Step => InterpolationMode::Lerp,
-                    InterpolationMode::Lerp => InterpolationMode::Step,
+                    InterpolationMode::Step => self.smooth,
+                    _ => InterpolationMode::Step,
                 };
                 self.status = format!("clip state interpolation: {}", self.scene.mode);
                 self.refresh();
@@ -546,6 +565,13 @@ pub fn positions_of(rig: &Rig, state: &State<'_>) -> Vec<Option<[f32; 3]>> {
                 .filter(|p| p.iter().all(|c| c.is_finite()))
         })
         .collect()
+}
+
+/// The layer `clip` plays on top of itself (its rig file's `layer`), at its start.
+fn layer_of(rig: &Rig, clip: ClipIndex) -> Option<crate::stream::HostLayer<'_>> {
+    let spec = rig.layer(clip)?;
+    // A loaded rig's layers are checked against it, so this cannot fail.
+    crate::stream::HostLayer::new(&rig.pool, &rig.clips, spec).ok()
 }
 
 /// Every joint position of every pose in the rig's pool (the base pose and each key pose).
