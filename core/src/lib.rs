@@ -10,7 +10,8 @@
 //! - [`pool`]: a hierarchy's base pose and key poses (deltas from the base);
 //! - [`state`]: hierarchy states (sample, local, object, object-inverse) and the four-phase
 //!   update: interpolate, concatenate, convert, forward kinematics; [`kinematics`]: FK,
-//!   the object-space inverse and IK (local from object);
+//!   the object-space inverse and IK (local from object), and [`kinematics::reach`]: the
+//!   joint values that put an effector on a point (task space);
 //! - [`clip`]: keyframes, clips and the clip controller that says which key poses to
 //!   blend when; [`scene`]: the lab's three states of one pose pool;
 //! - [`servo`]: joint angle to goal ticks and back, joint limits, the goal shaper (limits,

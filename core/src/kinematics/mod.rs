@@ -1,6 +1,7 @@
 //! Forward and inverse kinematics in the lab's sense: moving matrices between local space
 //! (relative to the parent) and object space (relative to the root's parent), and the
-//! object-space inverse that the inverse direction needs.
+//! object-space inverse that the inverse direction needs; and, in [`reach`], the task-space
+//! solve that finds the joint values putting an effector on a point.
 //!
 //! Every function takes the hierarchy for its topology and slices of spatial poses indexed
 //! by node; only the `transform` fields are read or written. They work over the shortest of
@@ -8,6 +9,8 @@
 
 use crate::hierarchy::{Hierarchy, NodeIndex};
 use crate::pose::SpatialPose;
+
+pub mod reach;
 
 /// Why an inverse could not be formed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
