@@ -357,6 +357,10 @@ pub struct PoseSelect {
     /// Interpolation for --clip.
     #[arg(long, value_enum, default_value = "step")]
     pub interp: Interp,
+    /// Set channel values on top of the pose, in the rig's units: JOINT=VALUE for a joint
+    /// with one channel, JOINT.CHANNEL=VALUE for any (e.g. joint2=30,joint3.rotate_y=-20).
+    #[arg(long, value_name = "JOINT=VALUE,...", allow_hyphen_values = true)]
+    pub angles: Vec<String>,
 }
 
 /// `armature pose`.

@@ -1,7 +1,7 @@
 //! `armature pose`: one run of the four-phase update, reported joint by joint (sample,
 //! local and object space) and servo by servo (angle and goal ticks), as a table for people
 //! or as one JSON object for scripts. The JSON shape is documented in the README and kept
-//! stable.
+//! stable. [`report`] describes any hierarchy state so (`reach` prints its answer with it).
 
 use crate::rig::{Rig, MAX_JOINTS};
 use armature_core::clip::ClipController;
@@ -24,6 +24,13 @@ pub enum PoseChoice {
         time_s: f64,
         /// Step or lerp.
         mode: InterpolationMode,
+    },
+    /// Another choice with some channel values set by hand (`--angles`, [`crate::angles`]).
+    Set {
+        /// The pose the values are set on.
+        on: Box<PoseChoice>,
+        /// The values, set in order.
+        values: Vec<crate::angles::ChannelValue>,
     },
 }
 
@@ -178,6 +185,15 @@ pub fn compute(
     rig: &Rig,
     choice: &PoseChoice,
 ) -> Result<(PoseReport, HierarchyState<'static, MAX_JOINTS>), PoseError> {
+    let state = state_for(rig, choice)?;
+    Ok((report(rig, &state), state))
+}
+
+/// The hierarchy state of `choice`, every phase run.
+pub fn state_for(
+    rig: &Rig,
+    choice: &PoseChoice,
+) -> Result<HierarchyState<'static, MAX_JOINTS>, PoseError> {
     let mut state = HierarchyState::new(rig.hierarchy);
     let how = match choice {
         PoseChoice::Key(k) => Interpolation::Step(*k),
@@ -192,8 +208,23 @@ pub fn compute(
             c.update(*time_s as f32)?;
             c.interpolation(*mode)
         }
+        PoseChoice::Set { on, values } => {
+            // The values replace the sample's on their channels, as a key pose would hold
+            // them; the phases after interpolation run again.
+            let mut state = state_for(rig, on)?;
+            crate::angles::apply(rig, values, state.sample_mut().spatial_poses);
+            state.concat(&rig.pool)?;
+            state.convert(rig.pool.euler_order());
+            state.forward_kinematics();
+            return Ok(state);
+        }
     };
     state.update(&rig.pool, how)?;
+    Ok(state)
+}
+
+/// The report of a hierarchy state of `rig` (every phase run).
+pub fn report(rig: &Rig, state: &HierarchyState<'_, MAX_JOINTS>) -> PoseReport {
     let unit = rig.angle_unit;
     let angles = |v: [f32; 3]| v.map(|d| unit.from_degrees(decimal(d)));
     let trs = |p: &SpatialPose| Trs {
@@ -229,16 +260,13 @@ pub fn compute(
         })
         .collect();
     let servos = servo_reports(rig, state.local().spatial_poses);
-    Ok((
-        PoseReport {
-            rig: rig.name.clone(),
-            euler_order: rig.pool.euler_order().name().to_string(),
-            angle_unit: unit.name().to_string(),
-            joints,
-            servos,
-        },
-        state,
-    ))
+    PoseReport {
+        rig: rig.name.clone(),
+        euler_order: rig.pool.euler_order().name().to_string(),
+        angle_unit: unit.name().to_string(),
+        joints,
+        servos,
+    }
 }
 
 fn v3(v: &[f64; 3]) -> String {

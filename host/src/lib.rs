@@ -4,6 +4,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod angles;
 pub mod bus;
 pub mod cli;
 pub mod clock;

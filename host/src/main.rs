@@ -289,6 +289,18 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
 
 /// The pose a `pose` or `render` command asks for (the base pose when none is named).
 fn pose_choice(rig: &Rig, which: &cli::PoseSelect) -> Result<PoseChoice, Failure> {
+    let on = chosen_pose(rig, which)?;
+    if which.angles.is_empty() {
+        return Ok(on);
+    }
+    Ok(PoseChoice::Set {
+        on: Box::new(on),
+        values: armature::angles::parse(rig, &which.angles).map_err(Failure::input)?,
+    })
+}
+
+/// The key pose or clip time of `which`, before any `--angles`.
+fn chosen_pose(rig: &Rig, which: &cli::PoseSelect) -> Result<PoseChoice, Failure> {
     Ok(match (&which.key, &which.clip, which.time) {
         (Some(k), _, _) => PoseChoice::Key(inspect::resolve_key(rig, k).map_err(Failure::input)?),
         (None, Some(c), Some(t)) => {

@@ -114,6 +114,11 @@ fn describe(rig: &Rig, choice: &PoseChoice) -> String {
         PoseChoice::Clip { name, time_s, mode } => {
             format!("clip {name} at {time_s:.2} s ({mode})")
         }
+        PoseChoice::Set { on, values } => format!(
+            "{} with {}",
+            describe(rig, on),
+            crate::angles::describe(rig, values)
+        ),
     }
 }
 
