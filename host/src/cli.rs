@@ -157,6 +157,60 @@ pub fn parse_ids(s: &str) -> Result<Vec<ServoId>, ArgError> {
     Ok(out)
 }
 
+/// Largest target coordinate `reach --to` takes, metres: far beyond any servo rig.
+pub const MAX_TARGET_M: f64 = 1000.0;
+
+/// `reach --to`: three finite numbers `X,Y,Z`, each within ±[`MAX_TARGET_M`].
+pub fn parse_point(text: &str) -> Result<[f64; 3], ArgError> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [x, y, z] = parts.as_slice() else {
+        return Err(bad(format!(
+            "--to {text}: give three numbers X,Y,Z (metres, object space), e.g. 0.2,0,0.1"
+        )));
+    };
+    let mut out = [0.0; 3];
+    for (o, p) in out.iter_mut().zip([x, y, z]) {
+        let v: f64 = p
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .ok_or_else(|| bad(format!("--to {text}: '{p}' is not a finite number")))?;
+        if v.abs() > MAX_TARGET_M {
+            return Err(bad(format!(
+                "--to {text}: {} m is out of range: give coordinates within ±{} m",
+                number(v),
+                number(MAX_TARGET_M)
+            )));
+        }
+        *o = v;
+    }
+    Ok(out)
+}
+
+/// `reach --pitch`: finite, within ±90 degrees.
+pub fn check_pitch(p: f64) -> Result<f64, ArgError> {
+    if p.is_finite() && p.abs() <= 90.0 {
+        Ok(p)
+    } else {
+        Err(bad(format!(
+            "--pitch {} deg is out of range: give -90 (pointing up) to 90 (pointing down)",
+            number(p)
+        )))
+    }
+}
+
+/// `reach --tolerance`: finite, from a micrometre to a metre.
+pub fn check_tolerance(t: f64) -> Result<f64, ArgError> {
+    if t.is_finite() && (1e-6..=1.0).contains(&t) {
+        Ok(t)
+    } else {
+        Err(bad(format!(
+            "--tolerance {} m is out of range: give 0.000001 to 1 metre",
+            number(t)
+        )))
+    }
+}
+
 /// What `render` writes, by the output's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PictureFormat {
@@ -249,6 +303,20 @@ redirected."
         after_help = "Examples:\n  armature render rigs/humanoid.toml --key arms_raised --out arms.png\n  armature render rigs/openmanipulator-x.toml --clip demo --time 2.5 --view side --names --out arm.svg"
     )]
     Render(RenderArgs),
+    /// Solve the joint angles that put an end effector on a point, and print that pose.
+    #[command(
+        after_help = "Examples:\n  armature reach rigs/openmanipulator-x.toml --effector gripper --to 0.2,0,0.1\n  armature reach rigs/openmanipulator-x.toml --effector gripper --to 0.25,0.05,0.05 --pitch 45 --json\n  armature reach rigs/openmanipulator-x.toml --effector gripper --to 0.2,0,0.1 --port /dev/ttyUSB0\n\nThe target is in object space (the rig's root frame), metres; --pitch is the \
+angle of the effector's last link below the horizontal (0 level, 90 pointing down). The \
+chain runs from --root (default: the top of the effector's branch) to the effector; on a \
+rig with servos only servo channels move, within the servo limits. The solved pose prints \
+as `armature pose` prints one (--json: the same object, with a \"reach\" member). Exit 1, \
+with the distance, when the target is not reached within --tolerance; nothing is moved \
+then. With --port the arm moves there through play's streaming and safety rules: servos \
+checked, goals set to where they stand before torque, then a two-keyframe clip from where \
+they stand to the solved pose, played once (max_step_ticks and the limits apply), and \
+--on-exit at the end."
+    )]
+    Reach(ReachArgs),
     /// Serve virtual Dynamixel servos on a pseudo-terminal (same options as armature-sim).
     #[command(
         after_help = "Example:\n  armature sim --ids 11,12,13,14,15 --model XM430-W350\n  # then, in another terminal, with the printed path:\n  armature scan --port /dev/pts/4"
@@ -374,6 +442,52 @@ pub struct PoseArgs {
     /// Print one JSON object instead of tables.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `armature reach`.
+#[derive(Args)]
+pub struct ReachArgs {
+    /// The rig file (TOML).
+    pub rig: PathBuf,
+    /// The joint to put on the target (the end effector).
+    #[arg(long, value_name = "JOINT")]
+    pub effector: String,
+    /// The target in object space, metres: X,Y,Z.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub to: String,
+    /// The effector's last link's pitch, degrees below the horizontal (-90 to 90).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    pub pitch: Option<f64>,
+    /// Solve from this key pose, by name or index (default: the base pose; with --port,
+    /// where the servos stand).
+    #[arg(long, value_name = "KEY")]
+    pub from: Option<String>,
+    /// Solve from these channel values (as `pose --angles`), on top of --from.
+    #[arg(long, value_name = "JOINT=VALUE,...", allow_hyphen_values = true)]
+    pub angles: Vec<String>,
+    /// The chain's first joint (default: the top of the effector's branch).
+    #[arg(long, value_name = "JOINT")]
+    pub root: Option<String>,
+    /// Distance within which the target counts as reached, metres.
+    #[arg(
+        long,
+        default_value_t = 0.001,
+        value_name = "M",
+        allow_negative_numbers = true
+    )]
+    pub tolerance: f64,
+    /// Print one JSON object instead of tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Move the arm to the solved pose: the servo bus on this serial port.
+    #[arg(long, value_name = "PATH")]
+    pub port: Option<PathBuf>,
+    /// Bus rate in bits per second (default: the rig's).
+    #[arg(long, value_name = "BPS")]
+    pub baud: Option<u32>,
+    /// What torque does when the move ends (also after a fault or a signal).
+    #[arg(long, value_enum, default_value = "hold")]
+    pub on_exit: OnExit,
 }
 
 /// `armature view`.

@@ -13,6 +13,7 @@ pub mod inspect;
 pub mod mock_bus;
 pub mod ports;
 pub mod progress;
+pub mod reach;
 pub mod render;
 pub mod rig;
 pub mod signals;

@@ -1,7 +1,8 @@
 //! `armature-tests` holds the fixtures that tests in several crates share, and end-to-end
 //! tests that cross crate lines (in `tests/`). The library is an independent reference for
 //! playback ([`reference`]: a rig file's numbers in plain `f64`, read with `toml` alone, not
-//! through the host or core) and the checks of received goals against it ([`compare`]). It
+//! through the host or core), the checks of received goals against it ([`compare`]), and
+//! the forward kinematics of a rig file in `f64` ([`fk`]: where a pose puts each joint). It
 //! depends on neither the host nor core, so the host's and the firmware simulator's tests
 //! can use it without a second copy of either. Tests that spawn the `armature` binary live
 //! in `host/tests`, where Cargo builds the binary for them; the firmware-in-QEMU tests live
@@ -10,4 +11,5 @@
 #![deny(missing_docs)]
 
 pub mod compare;
+pub mod fk;
 pub mod reference;
