@@ -21,20 +21,34 @@ header() {
     echo
 }
 
-# armature-core against the bare-matrix floor and the k crate: criterion times, then
-# callgrind instruction counts of the same workloads (deterministic, unlike the times).
-section_core() {
-    cargo bench -p armature-bench --features bench --bench core >&2
-    cargo build --release -p armature-bench --features bench --bins >&2
+# Runs a report binary over criterion's estimates, with the probe for interleaved times and
+# callgrind counts when valgrind is installed.
+report_with() {
     local probe=()
     if command -v valgrind >/dev/null; then
         probe=(--probe "$TARGET_DIR/release/probe")
     fi
-    "$TARGET_DIR/release/report" --criterion "$TARGET_DIR/criterion" "${probe[@]}"
+    "$TARGET_DIR/release/$1" --criterion "$TARGET_DIR/criterion" "${probe[@]}"
     echo
 }
 
-SECTIONS=(section_core)
+# armature-core against the bare-matrix floor and the k crate: criterion times, then
+# callgrind instruction counts of the same workloads (deterministic, unlike the times). The
+# bench run also times the `reach` group that section_reach reports.
+section_core() {
+    cargo bench -p armature-bench --features bench --bench core >&2
+    cargo build --release -p armature-bench --features bench --bins >&2
+    report_with report
+}
+
+# armature-core's reach solver against k's Jacobian IK on the same arm and targets: success,
+# criterion times (from section_core's bench run), the probe's interleaved times and
+# instruction counts.
+section_reach() {
+    report_with reach
+}
+
+SECTIONS=(section_core section_reach)
 
 header
 for section in "${SECTIONS[@]}"; do

@@ -4,12 +4,16 @@
 //! report prints compare numbers taken under the same load.
 //!
 //! Ids are `{rig}_{mode}/{workload}`; `src/bin/report.rs` reads them back from
-//! `target/criterion`. Run through `bench/report.sh`, or alone with
+//! `target/criterion`. The `reach/{workload}` group solves the arm's target set (one solve
+//! an iteration, target after target) by armature-core and by k's `JacobianIkSolver`, for
+//! `src/bin/reach.rs`. Run through `bench/report.sh`, or alone with
 //! `cargo bench -p armature-bench --features bench`.
 
 use armature_bench::fixture::{arm, humanoid, Fixture, Mode};
 use armature_bench::floor::{Packed, Padded, Square};
 use armature_bench::peer::Peer;
+use armature_bench::reach::{self, Armature, KReach};
+use armature_core::kinematics::reach::Strategy;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::time::Duration;
 
@@ -41,7 +45,39 @@ fn rig<const N: usize, const P: usize>(
     g.finish();
 }
 
+/// One solve an iteration, cycling through the set, so a median is a solve of the set's
+/// average target.
+fn reach_group(c: &mut Criterion) {
+    let cases = reach::cases(reach::TARGETS, reach::SEED);
+    let a = Armature::new(&cases);
+    let k = KReach::new(&cases, reach::K_TRIES);
+    let mut g = c.benchmark_group("reach");
+    for (name, pitch, strategy) in [
+        ("armature_position", false, Strategy::Auto),
+        ("armature_pitch", true, Strategy::Auto),
+        ("armature_iterative_position", false, Strategy::Iterative),
+        ("armature_iterative_pitch", true, Strategy::Iterative),
+    ] {
+        let mut i = 0usize;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) % cases.len();
+                a.solve(i, pitch, strategy)
+            })
+        });
+    }
+    let mut i = 0usize;
+    g.bench_function("k_position", |b| {
+        b.iter(|| {
+            i = (i + 1) % cases.len();
+            k.solve(i)
+        })
+    });
+    g.finish();
+}
+
 fn benches(c: &mut Criterion) {
+    reach_group(c);
     for mode in Mode::ALL {
         let f = arm(mode);
         let peer = Peer::matching(f.state());

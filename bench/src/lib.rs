@@ -6,7 +6,9 @@
 //! - [`fixture`]: armature-core's convert, forward kinematics and four-phase update on the
 //!   built-in rigs;
 //! - [`floor`]: the same matrix products on bare arrays, the least work FK can be;
-//! - [`peer`] (feature `peer`): the `k` crate computing the same OpenManipulator-X chain.
+//! - [`peer`] (feature `peer`): the `k` crate computing the same OpenManipulator-X chain;
+//! - [`reach`]: task-space solves of the arm by armature-core and (feature `peer`) by k's
+//!   Jacobian IK solver, on one set of targets, judged by an independent model.
 
 pub mod fixture;
 
@@ -26,5 +28,8 @@ pub const WORKLOADS: [&str; 11] = [
     "k_update",
 ];
 pub mod floor;
+#[cfg(feature = "bench")]
+pub mod measure;
 #[cfg(feature = "peer")]
 pub mod peer;
+pub mod reach;

@@ -21,17 +21,24 @@ pub const DOF: usize = 4;
 /// joint3 about y at (0.024, 0, 0.128); joint4 about y at (0.124, 0, 0); the end effector
 /// fixed at (0.126, 0, 0). Each offset is relative to the previous joint.
 pub fn openmanipulator_chain() -> Chain<f32> {
-    let revolute = |name: &str, axis, t: [f32; 3]| {
+    openmanipulator_chain_limited([None, None, None, None])
+}
+
+/// [`openmanipulator_chain`] with joint limits (radians, joint1..joint4), which k's
+/// `set_joint_positions` checks and its IK solver clamps to.
+pub fn openmanipulator_chain_limited(limits: [Option<(f32, f32)>; DOF]) -> Chain<f32> {
+    let revolute = |name: &str, axis, t: [f32; 3], limit: Option<(f32, f32)>| {
         NodeBuilder::new()
             .name(name)
             .translation(Translation3::new(t[0], t[1], t[2]))
             .joint_type(JointType::Rotational { axis })
+            .limits(limit.map(|(lo, hi)| (lo..=hi).into()))
             .into_node()
     };
-    let j1 = revolute("joint1", Vector3::z_axis(), [0.012, 0.0, 0.0]);
-    let j2 = revolute("joint2", Vector3::y_axis(), [0.0, 0.0, 0.0595]);
-    let j3 = revolute("joint3", Vector3::y_axis(), [0.024, 0.0, 0.128]);
-    let j4 = revolute("joint4", Vector3::y_axis(), [0.124, 0.0, 0.0]);
+    let j1 = revolute("joint1", Vector3::z_axis(), [0.012, 0.0, 0.0], limits[0]);
+    let j2 = revolute("joint2", Vector3::y_axis(), [0.0, 0.0, 0.0595], limits[1]);
+    let j3 = revolute("joint3", Vector3::y_axis(), [0.024, 0.0, 0.128], limits[2]);
+    let j4 = revolute("joint4", Vector3::y_axis(), [0.124, 0.0, 0.0], limits[3]);
     let ee = NodeBuilder::new()
         .name(END_EFFECTOR)
         .translation(Translation3::new(0.126, 0.0, 0.0))

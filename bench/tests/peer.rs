@@ -123,3 +123,40 @@ fn k_chain_has_four_movable_joints_and_the_end_effector() {
     assert_eq!(chain.dof(), 4);
     assert!(chain.find(END_EFFECTOR).is_some());
 }
+
+/// The reach comparison compares like with like: the bench's own `f64` arm, which judges
+/// both solvers, puts the gripper where armature-core and k put their end effectors for the
+/// angles that made each target; and both solvers' answers are judged, not trusted.
+#[test]
+fn the_reach_judge_agrees_with_both_chains_and_both_solvers_are_judged() {
+    use armature_bench::reach::{cases, judge, tip, Armature, KReach};
+    use armature_core::kinematics::reach::Strategy;
+    let set = cases(200, 3);
+    for c in &set {
+        let q = c.angles.map(|v| v as f32);
+        let state = armature_at([q[0], q[1], q[2], q[3], 0.0]);
+        let core = state.object().spatial_poses[4].transform.translation();
+        let k = Peer::new(q.map(f32::to_radians)).end_effector();
+        let want = tip(c.angles).1;
+        for (name, got) in [("armature", core), ("k", k)] {
+            for axis in 0..3 {
+                assert!(
+                    (f64::from(got[axis]) - want[axis]).abs() < 1e-5,
+                    "{name} at {:?}: {got:?} against {want:?}",
+                    c.angles
+                );
+            }
+        }
+    }
+    let a = Armature::new(&set);
+    let ours = judge(&set, false, |i| {
+        Some(Armature::angles(&a.solve(i, false, Strategy::Auto)))
+    });
+    assert_eq!((ours.solved, ours.outside_limits), (200, 0));
+    let k = KReach::new(&set, 100);
+    let theirs = judge(&set, false, |i| k.solve(i));
+    // k clamps to the limits, and solves enough of the set for the comparison to mean
+    // something.
+    assert_eq!(theirs.outside_limits, 0);
+    assert!(theirs.solved > 100, "{theirs:?}");
+}

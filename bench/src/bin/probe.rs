@@ -3,14 +3,17 @@
 //! is N runs of the workload alone, set-up and start-up cancelled out. Instruction counts do
 //! not depend on the load of the machine, which wall-clock times on 2 shared cores do.
 //!
-//! `probe <id> <iterations>`, with the criterion bench's ids (`arm_step/fk`, ...); `probe
+//! `probe <id> <iterations>`, with the criterion bench's ids (`arm_step/fk`, ...,
+//! `reach/armature_position`: one solve a run, cycling through the target set); `probe
 //! --list` prints the ids. With `--time` it instead times 31 batches of that many runs and
 //! prints the least nanoseconds per run: a quick look between criterion runs.
 
 use armature_bench::fixture::{arm, humanoid, Fixture, Mode};
 use armature_bench::floor::{Packed, Padded, Square};
 use armature_bench::peer::Peer;
+use armature_bench::reach::{self, Armature, KReach, REACH_WORKLOADS};
 use armature_bench::WORKLOADS;
+use armature_core::kinematics::reach::Strategy;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -80,10 +83,45 @@ fn run_fixture<const N: usize, const P: usize>(
     Ok(())
 }
 
+/// One solve a run, target after target of the bench's set.
+fn run_reach(workload: &str, iterations: u64) -> Result<(), String> {
+    let cases = reach::cases(reach::TARGETS, reach::SEED);
+    let mut i = 0usize;
+    let mut next = || {
+        i = (i + 1) % cases.len();
+        i
+    };
+    match workload {
+        "k_position" => {
+            let k = KReach::new(&cases, reach::K_TRIES);
+            repeat(iterations, || {
+                k.solve(next());
+            });
+        }
+        _ => {
+            let (pitch, strategy) = match workload {
+                "armature_position" => (false, Strategy::Auto),
+                "armature_pitch" => (true, Strategy::Auto),
+                "armature_iterative_position" => (false, Strategy::Iterative),
+                "armature_iterative_pitch" => (true, Strategy::Iterative),
+                other => return Err(format!("no reach workload {other:?}")),
+            };
+            let a = Armature::new(&cases);
+            repeat(iterations, || {
+                a.solve(next(), pitch, strategy);
+            });
+        }
+    }
+    Ok(())
+}
+
 fn run(id: &str, iterations: u64) -> Result<(), String> {
     let (group, workload) = id
         .split_once('/')
         .ok_or("an id is {rig}_{mode}/{workload}")?;
+    if group == "reach" {
+        return run_reach(workload, iterations);
+    }
     let (rig, mode) = group.rsplit_once('_').ok_or("a group is {rig}_{mode}")?;
     let mode = Mode::from_name(mode).ok_or_else(|| format!("no mode {mode:?}"))?;
     match rig {
@@ -112,6 +150,9 @@ fn main() -> ExitCode {
                     }
                 }
             }
+        }
+        for w in REACH_WORKLOADS {
+            println!("reach/{w}");
         }
         return ExitCode::SUCCESS;
     }

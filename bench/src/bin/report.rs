@@ -6,11 +6,11 @@
 //! `report --criterion DIR [--probe PATH] [--iterations N]`. `bench/report.sh` runs it after
 //! the bench and puts the machine and the date above it; other sections go beside it there.
 
+use armature_bench::measure::{instructions, median_ns, probe_time};
 use armature_bench::WORKLOADS;
-use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
 
 /// One row of the tables: a rig and an interpolation mode.
 struct Row {
@@ -110,34 +110,6 @@ impl Measures {
     }
 }
 
-fn median_ns(criterion: &Path, id: &str) -> Option<f64> {
-    let path = criterion.join(id).join("new").join("estimates.json");
-    let text = std::fs::read_to_string(&path).ok()?;
-    let v: Value = serde_json::from_str(&text).ok()?;
-    v["median"]["point_estimate"].as_f64()
-}
-
-fn collected(probe: &Path, id: &str, iterations: u64) -> Option<u64> {
-    let out = Command::new("valgrind")
-        .args(["--tool=callgrind", "--callgrind-out-file=/dev/null"])
-        .arg(probe)
-        .arg(id)
-        .arg(iterations.to_string())
-        .output()
-        .ok()?;
-    if !out.status.success() {
-        return None;
-    }
-    // callgrind's summary line: "==PID== Collected : 12345".
-    String::from_utf8_lossy(&out.stderr)
-        .lines()
-        .find_map(|l| {
-            l.split_once("Collected :")
-                .map(|(_, n)| n.trim().parse().ok())
-        })
-        .flatten()
-}
-
 /// Rounds of [`interleaved`]: each workload's least time over this many probe runs.
 const ROUNDS: usize = 7;
 
@@ -154,19 +126,7 @@ fn interleaved(probe: &Path, row: &Row, workloads: &[&str], iterations: u64) -> 
                 continue;
             }
             let id = format!("{}_{}/{w}", row.rig, row.mode);
-            let t = Command::new(probe)
-                .arg(&id)
-                .arg(iterations.to_string())
-                .arg("--time")
-                .output()
-                .ok()
-                .filter(|o| o.status.success())
-                .and_then(|o| {
-                    String::from_utf8_lossy(&o.stdout)
-                        .trim()
-                        .parse::<f64>()
-                        .ok()
-                });
+            let t = probe_time(probe, &id, iterations);
             if let Some(t) = t {
                 *b = Some(b.map_or(t, |v: f64| v.min(t)));
             }
@@ -176,14 +136,6 @@ fn interleaved(probe: &Path, row: &Row, workloads: &[&str], iterations: u64) -> 
         |w| workloads.iter().position(|x| *x == w).and_then(|i| best[i]),
         row,
     )
-}
-
-/// Instructions of one run of `id`: the difference of N and 2N runs over N.
-fn instructions(probe: &Path, id: &str, iterations: u64) -> Option<f64> {
-    eprintln!("report: callgrind {id}");
-    let once = collected(probe, id, iterations)?;
-    let twice = collected(probe, id, 2 * iterations)?;
-    Some(twice.checked_sub(once)? as f64 / iterations as f64)
 }
 
 fn cell(v: Option<f64>, joints: usize, digits: usize) -> String {
