@@ -515,26 +515,31 @@ impl<const L: usize> ReachChain<L> {
         if !best.done(&work) {
             // Stuck: other starts. The analytic shape gives exact seeds for a fan of pitches;
             // any chain has the middle of its limits and poses spread within them.
-            let mut seeds = [[[0.0; SLOTS]; L]; SEEDS];
-            let n = match &shape {
-                Some(shape) => shape.seeds(self, &mut work, &start_q, &mut seeds),
-                None => spread_seeds(self, &start_q, &mut seeds),
-            };
+            // Seeds are made one at a time (the planar ones ranked first, as branches), so
+            // that no array of whole poses sits on the stack.
+            let ranked = shape
+                .as_ref()
+                .map(|s| s.seeds::<L, SEEDS>(self, &mut work, &start_q));
+            let n = ranked.as_ref().map_or(SEEDS, |r| r.len());
             // A planar seed is already an answer: analytic when it meets the target.
             let seeded = if shape.is_some() {
                 ReachMethod::Analytic
             } else {
                 ReachMethod::Restarted
             };
-            for seed in &seeds[..n] {
+            for k in 0..n {
                 if best.done(&work) || work.evaluations >= MAX_EVALUATIONS {
                     break;
                 }
-                best.consider(&mut work, self, seed, seeded);
+                let seed = match (&shape, &ranked) {
+                    (Some(shape), Some(ranked)) => ranked.values(shape, &start_q, k),
+                    _ => spread_seed(self, &start_q, k),
+                };
+                best.consider(&mut work, self, &seed, seeded);
                 if best.done(&work) {
                     break;
                 }
-                let (q, e) = dls::solve(self, &mut work, seed);
+                let (q, e) = dls::solve(self, &mut work, &seed);
                 best.keep(&q, e, ReachMethod::Restarted);
             }
         }
@@ -557,43 +562,41 @@ pub enum Strategy {
 /// Starts tried after the iteration from the start stalls.
 const SEEDS: usize = 8;
 
-/// Seeds for a chain of any shape: the middle of the limits, then poses spread within them
-/// by a fixed low-discrepancy sequence (deterministic). A free value keeps its start.
-fn spread_seeds<const L: usize>(
+/// Seed `k` for a chain of any shape: the middle of the limits first, then poses spread
+/// within them by a fixed low-discrepancy sequence (deterministic). A free value keeps its
+/// start, or for a rotation turns round it.
+fn spread_seed<const L: usize>(
     chain: &ReachChain<L>,
     start: &[[f32; SLOTS]; L],
-    out: &mut [[[f32; SLOTS]; L]; SEEDS],
-) -> usize {
-    for (k, seed) in out.iter_mut().enumerate() {
-        *seed = *start;
-        let mut dof = 0u32;
-        for (values, link) in seed.iter_mut().zip(&chain.links[..chain.len]) {
-            for (slot, v) in values.iter_mut().enumerate() {
-                if !link.solves(slot) {
-                    continue;
-                }
-                let (lo, hi) = (link.min[slot], link.max[slot]);
-                dof += 1;
-                let u = if k == 0 {
-                    0.5
-                } else {
-                    // The fractional part of k·α_d, α_d irrational per value: a Kronecker
-                    // sequence, spread evenly in every dimension.
-                    let alpha = [0.618_034, 0.754_878, 0.569_840, 0.682_328][dof as usize % 4]
-                        + 0.1 * (dof / 4) as f32;
-                    let x = k as f32 * alpha;
-                    x - libm::floorf(x)
-                };
-                if lo.is_finite() && hi.is_finite() {
-                    *v = lo + (hi - lo) * u;
-                } else if slot < 3 {
-                    // A free rotation: spread over the turn around its start.
-                    *v += (u - 0.5) * 360.0;
-                }
+    k: usize,
+) -> [[f32; SLOTS]; L] {
+    let mut seed = *start;
+    let mut dof = 0u32;
+    for (values, link) in seed.iter_mut().zip(&chain.links[..chain.len]) {
+        for (slot, v) in values.iter_mut().enumerate() {
+            if !link.solves(slot) {
+                continue;
+            }
+            let (lo, hi) = (link.min[slot], link.max[slot]);
+            dof += 1;
+            let u = if k == 0 {
+                0.5
+            } else {
+                // The fractional part of k·α_d, α_d irrational per value: a Kronecker
+                // sequence, spread evenly in every dimension.
+                let alpha = [0.618_034, 0.754_878, 0.569_840, 0.682_328][dof as usize % 4]
+                    + 0.1 * (dof / 4) as f32;
+                let x = k as f32 * alpha;
+                x - libm::floorf(x)
+            };
+            if lo.is_finite() && hi.is_finite() {
+                *v = lo + (hi - lo) * u;
+            } else if slot < 3 {
+                *v += (u - 0.5) * 360.0;
             }
         }
     }
-    SEEDS
+    seed
 }
 
 /// How the returned values were found.
@@ -622,7 +625,10 @@ impl ReachMethod {
 /// up, and how far from the target.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Reach<const L: usize> {
-    links: [Link; L],
+    /// The chain's nodes and which of their slots were solved (not the limits: a result is
+    /// kept small, it may live on a microcontroller's stack).
+    nodes: [NodeIndex; L],
+    dofs: [u8; L],
     len: usize,
     values: [[f32; SLOTS]; L],
     position: Vec3,
@@ -637,13 +643,14 @@ impl<const L: usize> Reach<L> {
     /// The solved channels: node, one channel, value (the local rotation in degrees, or the
     /// translation), every one within its limits.
     pub fn values(&self) -> impl Iterator<Item = (NodeIndex, Channels, f32)> + '_ {
-        self.links[..self.len]
+        self.nodes[..self.len]
             .iter()
+            .zip(&self.dofs)
             .zip(&self.values)
-            .flat_map(|(l, v)| {
+            .flat_map(|((&node, &dofs), v)| {
                 (0..SLOTS)
-                    .filter(move |&s| l.solves(s))
-                    .map(move |s| (l.node, channel_of(s), v[s]))
+                    .filter(move |&s| dofs & (1 << s) != 0)
+                    .map(move |s| (node, channel_of(s), v[s]))
             })
     }
 
@@ -751,7 +758,8 @@ impl<const L: usize> Candidate<L> {
             None => 0.0,
         };
         Reach {
-            links: chain.links,
+            nodes: chain.links.map(|l| l.node),
+            dofs: chain.links.map(|l| l.dofs),
             len: chain.len,
             values: q,
             position: e.position,

@@ -253,8 +253,11 @@ impl Planar {
         let (la, lb) = (self.la, self.lb);
         let cos_g = (d[0] * d[0] + d[1] * d[1] - la * la - lb * lb) / (2.0 * la * lb);
         let reached = (-1.0..=1.0).contains(&cos_g);
-        let g = elbow * libm::acosf(cos_g.clamp(-1.0, 1.0));
-        let (sg, cg) = libm::sincosf(g);
+        let cg = cos_g.clamp(-1.0, 1.0);
+        let g = elbow * libm::acosf(cg);
+        // sin(±acos c) = ±√(1 - c²): no more trigonometry (software double precision on a
+        // Cortex-M4F, inside libm's f32 sine).
+        let sg = elbow * libm::sqrtf(1.0 - cg * cg);
         let beta1 = libm::atan2f(d[1], d[0]) - libm::atan2f(lb * sg, la + lb * cg);
         let psi1 = beta1 - self.alpha_a;
         let psi2 = beta1 + g - self.alpha_b;
@@ -271,7 +274,8 @@ impl Planar {
 
     /// The branch's angles fitted to the limits (the turn nearest the start's value, within
     /// the limits if any is), and its cost in the plane: 0 for a branch that reached and
-    /// kept its limits (exact by construction), else from the plane's forward kinematics.
+    /// kept its limits (exact by construction), else from the plane's forward kinematics
+    /// when `priced` (infinite otherwise: a first pass that only looks for exact branches).
     #[allow(clippy::too_many_arguments)]
     fn score<const L: usize>(
         &self,
@@ -281,6 +285,7 @@ impl Planar {
         tau: Vec3,
         radians: [f32; 4],
         reached: bool,
+        priced: bool,
     ) -> Branch {
         let mut angles = [0.0f32; 4];
         let mut moved = 0.0;
@@ -295,10 +300,10 @@ impl Planar {
             let d = v - start[i][slot];
             moved += d * d;
         }
-        if kept {
+        if kept || !priced {
             return Branch {
                 angles,
-                cost: 0.0,
+                cost: if kept { 0.0 } else { f32::INFINITY },
                 moved,
             };
         }
@@ -335,7 +340,7 @@ impl Planar {
         ]
     }
 
-    /// Every branch for planar angle `psi3`, fed to `each`.
+    /// Every branch for planar angle `psi3`, fed to `each` (priced as [`Planar::score`] says).
     #[allow(clippy::too_many_arguments)]
     fn branches<const L: usize>(
         &self,
@@ -345,13 +350,14 @@ impl Planar {
         tau: Vec3,
         aim: &Aim,
         psi3: f32,
+        priced: bool,
         each: &mut impl FnMut(Branch),
     ) {
         let e = rot(psi3, self.links[2]);
         for back in [false, true] {
             for elbow in [1.0, -1.0] {
                 let (r, reached) = self.branch(aim, back, psi3, e, elbow);
-                each(self.score(chain, work, start, tau, r, reached));
+                each(self.score(chain, work, start, tau, r, reached, priced));
             }
         }
     }
@@ -395,25 +401,31 @@ impl Planar {
         let aim = self.aim(tau);
         let mut best = Branch::NONE;
         let tol2 = work.tolerance2;
-        for psi3 in self.psi3_for(pitch) {
-            self.branches(chain, work, start, tau, &aim, psi3, &mut |b| {
-                if b.better(&best, tol2) {
-                    best = b;
-                }
-            });
+        // Exact branches first; the forward kinematics that prices the others only when
+        // none is.
+        for priced in [false, true] {
+            for psi3 in self.psi3_for(pitch) {
+                self.branches(chain, work, start, tau, &aim, psi3, priced, &mut |b| {
+                    if b.better(&best, tol2) {
+                        best = b;
+                    }
+                });
+            }
+            if best.cost.is_finite() {
+                break;
+            }
         }
         best.cost.is_finite().then(|| self.values(start, &best))
     }
 
-    /// Starts for the iteration, best first, into `out`; returns how many. With a pitch: its
+    /// Starts for the iteration, the best `K` branches, best first. With a pitch: its
     /// branches. Without: the branches for the start's own pitch and a fan of pitches.
     pub(super) fn seeds<const L: usize, const K: usize>(
         &self,
         chain: &ReachChain<L>,
         work: &mut Work<L>,
         start: &[[f32; SLOTS]; L],
-        out: &mut [[[f32; SLOTS]; L]; K],
-    ) -> usize {
+    ) -> Ranked<K> {
         let tau = self.local(work.goal.position);
         let aim = self.aim(tau);
         let tol2 = work.tolerance2;
@@ -435,23 +447,47 @@ impl Planar {
         match work.goal.pitch_deg {
             Some(p) => {
                 for psi3 in self.psi3_for(p * DEG) {
-                    self.branches(chain, work, start, tau, &aim, psi3, &mut keep);
+                    self.branches(chain, work, start, tau, &aim, psi3, true, &mut keep);
                 }
             }
             None => {
                 let s = &start[self.first + 1..self.first + 4];
                 let own = self.rho * (s[0][self.b] + s[1][self.b] + s[2][self.b]) * DEG;
-                self.branches(chain, work, start, tau, &aim, own, &mut keep);
+                self.branches(chain, work, start, tau, &aim, own, true, &mut keep);
                 for k in 0..FAN {
                     let psi3 = -PI + 2.0 * PI * k as f32 / FAN as f32;
-                    self.branches(chain, work, start, tau, &aim, psi3, &mut keep);
+                    self.branches(chain, work, start, tau, &aim, psi3, true, &mut keep);
                 }
             }
         }
-        for (o, b) in out.iter_mut().zip(&kept[..n]) {
-            *o = self.values(start, b);
+        Ranked { kept, n }
+    }
+}
+
+/// The best branches for restarts, best first: angles only, so that they are small.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Ranked<const K: usize> {
+    kept: [Branch; K],
+    n: usize,
+}
+
+impl<const K: usize> Ranked<K> {
+    /// How many there are.
+    pub(super) fn len(&self) -> usize {
+        self.n
+    }
+
+    /// `start` with branch `k`'s angles written in (`start` itself past the last).
+    pub(super) fn values<const L: usize>(
+        &self,
+        shape: &Planar,
+        start: &[[f32; SLOTS]; L],
+        k: usize,
+    ) -> [[f32; SLOTS]; L] {
+        match self.kept[..self.n].get(k) {
+            Some(b) => shape.values(start, b),
+            None => *start,
         }
-        n
     }
 }
 
