@@ -1,5 +1,6 @@
 //! Build script: puts `memory.x` where cortex-m-rt's `link.x` looks for it (the linker
-//! search path, via OUT_DIR), and makes cargo rebuild when it or the tick count changes.
+//! search path, via OUT_DIR), and makes cargo rebuild when it, the tick count or the reach
+//! switch changes.
 
 use std::{env, fs, path::PathBuf};
 
@@ -11,4 +12,5 @@ fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     // main.rs reads it with option_env!; rustc tracks that too, this makes it explicit.
     println!("cargo:rerun-if-env-changed=ARMATURE_FW_TICKS");
+    println!("cargo:rerun-if-env-changed=ARMATURE_FW_REACH");
 }

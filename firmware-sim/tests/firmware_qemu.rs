@@ -132,6 +132,8 @@ fn firmware_streams_sync_writes_matching_host_core() {
         ("rx_frame_errors", report.rx_frame_errors, 0),
         ("startup_positions_known", report.startup_positions_known, 0),
         ("startup_torque_on", report.startup_torque_on, 0),
+        // The default image does not link the reach solver, so times none.
+        ("reach_solves", report.reach_solves, 0),
     ] {
         assert_eq!(u64::from(got), want, "{key}");
     }
@@ -160,6 +162,24 @@ fn firmware_meets_budgets() {
     );
     assert!(budget.sizes.text > 0 && budget.stack_used > 0, "{budget}");
     assert_eq!(budget.violations(), Vec::<String>::new(), "{budget}");
+}
+
+/// The reach image (`ARMATURE_FW_REACH=1`): core's solver on the Cortex-M4F (its FPU, libm's
+/// f32 functions) reaches every timed target, and the default image still links none of it.
+#[test]
+fn the_reach_image_solves_on_the_m4() {
+    if !support::toolchain_or_skip("the_reach_image_solves_on_the_m4") {
+        return;
+    }
+    let default_flash = runner::elf_sizes(&firmware()).expect("ELF sizes").flash();
+    let reach =
+        runner::measure_reach(runner::DEFAULT_TICKS, Some(default_flash)).expect("reach image");
+    eprintln!("{reach}");
+    assert_eq!(reach.solves, 32, "{reach}");
+    // Within 0.1 mm, as the host's accuracy test asks.
+    assert!(reach.miss_max_um <= 100, "{reach}");
+    assert!(reach.position.0 > 0 && reach.pitch.0 > 0, "{reach}");
+    assert!(reach.sizes.flash() > default_flash, "{reach}");
 }
 
 /// A pseudo-terminal: the master to read, the slave's path for QEMU, and the slave kept

@@ -26,6 +26,7 @@
 mod board;
 mod bus;
 mod playback;
+mod reach;
 
 use armature_core::dynamixel::bus::ServoBus;
 use armature_core::servo::TickRange;
@@ -44,6 +45,15 @@ const UART_BAUD: u32 = 1_000_000;
 pub const TICKS: u32 = match option_env!("ARMATURE_FW_TICKS") {
     Some(s) => parse_u32(s),
     None => 800,
+};
+
+/// `ARMATURE_FW_REACH=1` at build time: time [`reach::TARGETS`] reach solves at start-up and
+/// report them. Off by default, so the default image links no solver (its flash budget
+/// has no room for one).
+pub const REACH: bool = match option_env!("ARMATURE_FW_REACH") {
+    // Byte-wise: `str` cannot be compared in a constant.
+    Some(s) => matches!(s.as_bytes(), b"1"),
+    None => false,
 };
 
 /// Parses a decimal `u32` at compile time; a bad value fails the build.
@@ -77,6 +87,12 @@ static PLAYBACK: board::TakeOnce<Playback> = board::TakeOnce::new(Playback::new(
 /// counts.
 static BUS: board::TakeOnce<Bus<board::Uart0>> =
     board::TakeOnce::new(Bus::new(board::Uart0::new()));
+
+/// The reach image's two hierarchy states (targets are made in one, solves start from the
+/// other), in `.data` rather than on the stack. The default image never takes them, so the
+/// linker drops them.
+static REACH_SCRATCH: board::TakeOnce<reach::ArmState> = board::TakeOnce::new(reach::arm_state());
+static REACH_START: board::TakeOnce<reach::ArmState> = board::TakeOnce::new(reach::arm_state());
 
 /// How many instructions one SysTick count stands for, measured rather than assumed.
 ///
@@ -182,6 +198,44 @@ fn on_bus<T>(r: Result<T, bus::Error>) -> T {
     }
 }
 
+/// The timed reach solves: instructions per solve for a position alone and with a pitch,
+/// and the largest distance any left, micrometres.
+#[derive(Default)]
+struct ReachStats {
+    position: CostStats,
+    pitch: CostStats,
+    miss_max_um: u32,
+}
+
+/// Times the reach solves, while SysTick runs free (before the tick starts): each solve
+/// alone, between two readings, less the readings' own cost. Not inlined, so that its frame
+/// (the solver, the targets) is on the stack only while it runs.
+#[inline(never)]
+fn time_reach(calibration: &Calibration) -> ReachStats {
+    let (Some(scratch), Some(start)) = (REACH_SCRATCH.take(), REACH_START.take()) else {
+        board::fail(&"reach: states taken twice")
+    };
+    let (Ok(mut targets), Ok(solver)) = (reach::Targets::new(scratch), reach::Solver::new(start))
+    else {
+        board::fail(&"reach: the arm's chain was refused")
+    };
+    let mut stats = ReachStats::default();
+    let miss_um = |m: f32| (m * 1.0e6) as u32;
+    for _ in 0..reach::TARGETS {
+        let Ok((position, pitched)) = targets.next_target() else {
+            board::fail(&"reach: a target could not be made")
+        };
+        for (target, into) in [(position, &mut stats.position), (pitched, &mut stats.pitch)] {
+            let a = board::systick_now();
+            let miss = solver.solve(&target);
+            let b = board::systick_now();
+            into.record(board::systick_elapsed(a, b).saturating_sub(calibration.overhead_counts));
+            stats.miss_max_um = stats.miss_max_um.max(miss_um(miss));
+        }
+    }
+    stats
+}
+
 /// What start-up found.
 struct StartUp {
     /// Servos whose present position came back, within one turn.
@@ -254,6 +308,12 @@ fn run() -> ! {
     };
     board::uart0_init(UART_BAUD);
     let calibration = Calibration::measure(&mut syst);
+    // SysTick still runs free here: a solve may take longer than a tick period.
+    let reach_stats = if REACH {
+        time_reach(&calibration)
+    } else {
+        ReachStats::default()
+    };
     board::systick_start(&mut syst, TICK_HZ);
 
     let mut feedback = Feedback::new();
@@ -337,6 +397,12 @@ fn run() -> ! {
         present_position_ticks: feedback.present().map(|p| p.map(|t| t.0)),
         startup_positions_known: startup.known,
         startup_torque_on: startup.torque_on,
+        reach_solves: reach_stats.position.n + reach_stats.pitch.n,
+        reach_insns_mean: c.insns(reach_stats.position.mean()),
+        reach_insns_max: c.insns(reach_stats.position.max),
+        reach_pitch_insns_mean: c.insns(reach_stats.pitch.mean()),
+        reach_pitch_insns_max: c.insns(reach_stats.pitch.max),
+        reach_miss_max_um: reach_stats.miss_max_um,
     };
     cortex_m_semihosting::hprintln!("{}", report);
     board::exit_success()

@@ -15,6 +15,8 @@
 //! present_position_ticks=2048,-,-,1900,2300
 //! startup_positions_known=3
 //! startup_torque_on=3
+//! reach_solves=0
+//! ...
 //! ```
 //!
 //! Numbers are plain decimal, flags `0` or `1`, and a servo that never answered is `-`. No
@@ -384,6 +386,21 @@ report! {
     startup_positions_known: u32,
     /// Of those, servos that acknowledged Torque Enable.
     startup_torque_on: u32,
+    /// Reach solves timed at start-up: only an image built with `ARMATURE_FW_REACH=1`
+    /// makes them (the default image does not link the solver), 0 otherwise, and then the
+    /// reach fields below are 0 too.
+    reach_solves: u32,
+    /// Instructions per solve of a position alone (iterative), mean and worst.
+    reach_insns_mean: u64,
+    /// See `reach_insns_mean`.
+    reach_insns_max: u64,
+    /// Instructions per solve of a position with a pitch (the closed form), mean and worst.
+    reach_pitch_insns_mean: u64,
+    /// See `reach_pitch_insns_mean`.
+    reach_pitch_insns_max: u64,
+    /// The largest distance a timed solve left to its target, micrometres, as the solver
+    /// reports it.
+    reach_miss_max_um: u32,
 }
 
 #[cfg(test)]

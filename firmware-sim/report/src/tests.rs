@@ -47,6 +47,12 @@ fn sample() -> Report {
         present_position_ticks: [Some(2048), None, Some(-7), Some(i32::MIN), None],
         startup_positions_known: u32::MAX,
         startup_torque_on: 9,
+        reach_solves: 32,
+        reach_insns_mean: 123_440,
+        reach_insns_max: 456_760,
+        reach_pitch_insns_mean: 34_560,
+        reach_pitch_insns_max: 45_680,
+        reach_miss_max_um: 2,
     }
 }
 

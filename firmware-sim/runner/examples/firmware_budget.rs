@@ -1,6 +1,7 @@
 //! The firmware's budgets in one command: builds the firmware with Debian's cross toolchain,
 //! boots it under QEMU and prints flash, static RAM, stack depth and instructions per tick
-//! against the targets.
+//! against the targets; then builds and boots the reach image (`ARMATURE_FW_REACH=1`) and
+//! prints core's reach solver's instructions per solve beside them.
 //!
 //! ```sh
 //! cargo run -p armature-fw-runner --example firmware_budget [-- TICKS]
@@ -21,9 +22,16 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match runner::measure_budget(&BuildOptions { ticks }) {
+    match runner::measure_budget(&BuildOptions {
+        ticks,
+        ..BuildOptions::default()
+    }) {
         Ok(report) => {
             println!("{report}");
+            match runner::measure_reach(ticks, Some(report.sizes.flash())) {
+                Ok(reach) => println!("{reach}"),
+                Err(e) => println!("reach solves: not measured: {e}"),
+            }
             let over = report.violations();
             if over.is_empty() {
                 println!("all budgets hold");

@@ -1,7 +1,8 @@
 //! The firmware's budgets: flash and static RAM from the ELF, stack depth and instructions
 //! per tick from the firmware's typed [`Report`], against [`BUDGET`]; [`measure_budget`]
 //! builds, runs and measures in one call (the `firmware_budget` example prints it, and a
-//! test fails on any overrun).
+//! test fails on any overrun). [`measure_reach`] does the same for the reach image, which
+//! times core's reach solver at start-up: instructions per solve beside the budgets.
 
 use crate::build::{build_firmware, BuildOptions};
 use crate::elf::{elf_sizes, ElfSizes};
@@ -172,6 +173,92 @@ pub fn measure_budget(options: &BuildOptions) -> Result<BudgetReport, Error> {
         )));
     }
     BudgetReport::from_run(&elf, elf_sizes(&elf)?, &out.report()?)
+}
+
+/// The reach image's figures: instructions per solve (the firmware's `reach_*` fields) and
+/// the image's own size, which links the solver the default image leaves out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReachFigures {
+    /// The reach image.
+    pub elf: PathBuf,
+    /// Its section sizes.
+    pub sizes: ElfSizes,
+    /// The default image's flash, for the difference.
+    pub default_flash: Option<u64>,
+    /// Solves timed.
+    pub solves: u32,
+    /// Position alone: mean and worst instructions per solve.
+    pub position: (u64, u64),
+    /// Position and pitch: mean and worst instructions per solve.
+    pub pitch: (u64, u64),
+    /// The largest distance a solve left, micrometres.
+    pub miss_max_um: u32,
+    /// The run's stack high-water mark (the solves included), bytes.
+    pub stack_used: u64,
+}
+
+impl fmt::Display for ReachFigures {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let budget = BUDGET.insns_per_tick as f64;
+        writeln!(
+            f,
+            "reach solves ({}, built with ARMATURE_FW_REACH=1)",
+            self.elf.display()
+        )?;
+        for (what, (mean, max)) in [("position  ", self.position), ("with pitch", self.pitch)] {
+            writeln!(
+                f,
+                "  {what}  mean {mean:>7} insns, worst {max:>7} ({:.1} ticks' budget) over {} solves",
+                max as f64 / budget,
+                self.solves / 2
+            )?;
+        }
+        writeln!(
+            f,
+            "  largest distance left {} um; stack {} B (the default image's budget: {})",
+            self.miss_max_um, self.stack_used, BUDGET.stack
+        )?;
+        let extra = self.default_flash.map_or(String::new(), |d| {
+            format!(
+                ", {} more than the default image",
+                self.sizes.flash() as i64 - d as i64
+            )
+        });
+        write!(
+            f,
+            "  flash of this image {} B{extra} (the default image does not link the solver)",
+            self.sizes.flash()
+        )
+    }
+}
+
+/// Builds the reach image, runs it once, and reads the instructions per solve.
+pub fn measure_reach(ticks: u32, default_flash: Option<u64>) -> Result<ReachFigures, Error> {
+    let options = BuildOptions { ticks, reach: true };
+    let elf = build_firmware(&options)?;
+    let out = run_firmware(&elf, &RunOptions::default())?;
+    if !out.success() {
+        return Err(Error::Report(format!(
+            "reach firmware exited with {:?}:\n{}{}",
+            out.exit_code, out.semihosting, out.stderr
+        )));
+    }
+    let r = out.report()?;
+    if r.reach_solves == 0 {
+        return Err(Error::Report(
+            "the reach image timed no solve: was ARMATURE_FW_REACH=1 seen?".into(),
+        ));
+    }
+    Ok(ReachFigures {
+        sizes: elf_sizes(&elf)?,
+        elf,
+        default_flash,
+        solves: r.reach_solves,
+        position: (r.reach_insns_mean, r.reach_insns_max),
+        pitch: (r.reach_pitch_insns_mean, r.reach_pitch_insns_max),
+        miss_max_um: r.reach_miss_max_um,
+        stack_used: u64::from(r.stack_used_bytes),
+    })
 }
 
 #[cfg(test)]

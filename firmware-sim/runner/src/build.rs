@@ -1,7 +1,9 @@
 //! Building the firmware: Debian's cargo, in the firmware's own workspace
 //! (`firmware-sim/firmware`), release, `-Zbuild-std=core`, with the tick count passed as
-//! `ARMATURE_FW_TICKS`, and the calling cargo's variables kept out so they cannot point it at
-//! the wrong compiler, target folder or flags.
+//! `ARMATURE_FW_TICKS` (and the reach switch as `ARMATURE_FW_REACH`), and the calling
+//! cargo's variables kept out so they cannot point it at the wrong compiler, target folder or
+//! flags. The reach image builds into a folder of its own, `target/reach`, so that switching
+//! between the two never rebuilds either.
 
 use crate::toolchain::find_toolchain;
 use crate::{Error, DEFAULT_TICKS, FIRMWARE_BIN, TARGET};
@@ -22,8 +24,22 @@ pub fn firmware_dir() -> PathBuf {
 
 /// Where `cargo build --release` leaves the firmware ELF.
 pub fn firmware_elf_path() -> PathBuf {
-    firmware_dir()
-        .join("target")
+    elf_path(&BuildOptions::default())
+}
+
+/// The target folder of a build: the crate's own, or `target/reach` for the reach image.
+fn target_dir(options: &BuildOptions) -> PathBuf {
+    let target = firmware_dir().join("target");
+    if options.reach {
+        target.join("reach")
+    } else {
+        target
+    }
+}
+
+/// Where a build with `options` leaves the ELF.
+pub fn elf_path(options: &BuildOptions) -> PathBuf {
+    target_dir(options)
         .join(TARGET)
         .join("release")
         .join(FIRMWARE_BIN)
@@ -34,12 +50,16 @@ pub fn firmware_elf_path() -> PathBuf {
 pub struct BuildOptions {
     /// Ticks the firmware runs before it reports and exits (`ARMATURE_FW_TICKS`).
     pub ticks: u32,
+    /// The reach image (`ARMATURE_FW_REACH=1`): it times reach solves at start-up and
+    /// reports them; the default image does not link the solver.
+    pub reach: bool,
 }
 
 impl Default for BuildOptions {
     fn default() -> Self {
         BuildOptions {
             ticks: DEFAULT_TICKS,
+            reach: false,
         }
     }
 }
@@ -79,7 +99,9 @@ pub fn build_firmware(options: &BuildOptions) -> Result<PathBuf, Error> {
     cmd.env("PATH", path)
         .env("RUSTC", &tools.rustc)
         .env("RUSTC_BOOTSTRAP", "1")
-        .env("ARMATURE_FW_TICKS", options.ticks.to_string());
+        .env("ARMATURE_FW_TICKS", options.ticks.to_string())
+        .env("ARMATURE_FW_REACH", if options.reach { "1" } else { "0" })
+        .env("CARGO_TARGET_DIR", target_dir(options));
     let out = cmd
         .output()
         .map_err(|e| Error::io(format!("running {}", tools.cargo.display()), e))?;
@@ -92,7 +114,7 @@ pub fn build_firmware(options: &BuildOptions) -> Result<PathBuf, Error> {
             stderr_tail: tail,
         });
     }
-    let elf = firmware_elf_path();
+    let elf = elf_path(options);
     if !elf.is_file() {
         return Err(Error::io(
             format!("build succeeded but {} is missing", elf.display()),

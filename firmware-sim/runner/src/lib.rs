@@ -15,7 +15,8 @@
 //!   the same crate (`armature-fw-report`) the firmware writes it with.
 //! - [`elf`]: [`elf_sizes`], flash and static RAM from the ELF's section headers.
 //! - [`budget`]: [`measure_budget`] and [`BudgetReport`], those sizes and the report's stack
-//!   depth and instructions per tick against [`BUDGET`].
+//!   depth and instructions per tick against [`BUDGET`]; [`measure_reach`], the reach image's
+//!   instructions per solve.
 //!
 //! Why Rust and not a shell script for the budgets: the test suite checks the same figures
 //! (a budget overrun fails `cargo test`), reusing this one build-and-boot path; a script
@@ -31,8 +32,8 @@ pub mod qemu;
 pub mod toolchain;
 
 pub use armature_fw_report::{ParseError, ParseErrorKind, Report, SERVO_COUNT};
-pub use budget::{measure_budget, Budget, BudgetReport, BUDGET};
-pub use build::{build_firmware, firmware_dir, firmware_elf_path, BuildOptions};
+pub use budget::{measure_budget, measure_reach, Budget, BudgetReport, ReachFigures, BUDGET};
+pub use build::{build_firmware, elf_path, firmware_dir, firmware_elf_path, BuildOptions};
 pub use elf::{elf_sizes, ElfSizes};
 pub use error::Error;
 pub use qemu::{qemu_command, run_firmware, EmulatedClock, RunOptions, RunOutput, Serial};
