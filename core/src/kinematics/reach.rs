@@ -64,8 +64,10 @@
 //! | [`Strategy::Auto`]: yaw facing, then DLS; with a pitch the closed form | 100 %, 6.4 passes | 100 %, 1 pass |
 //! | k 0.32, 100 iterations, `f32` | 87.6 % | – |
 //!
-//! In instructions (callgrind, x86-64), an `Auto` solve of a position is about 25,000 and of
-//! a position with a pitch about 11,000; k's is about 580,000. FABRIK and CCD were not
+//! Per solve on x86-64 (`bench/report.sh`'s reach section): a position 2.3 µs and about
+//! 26,000 instructions, a position with a pitch 0.9 µs and 8,900; k 56 µs and 584,000. On
+//! the firmware's Cortex-M4F (QEMU, `firmware_budget`): 75,600 and 24,800 instructions,
+//! libm's `sincosf` (double precision in software there) most of them. FABRIK and CCD were not
 //! taken: both move points, not angles, so the single-axis hinges and limits of a servo arm
 //! need a projection after every move, and CCD curls the chain and converges slowly near the
 //! target (Buss 2004); the closed form where the shape allows and DLS elsewhere cover every
