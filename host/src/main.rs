@@ -491,7 +491,7 @@ fn reach(a: cli::ReachArgs) -> Result<u8, Failure> {
             }
         };
     let Some(port) = &a.port else {
-        let (state, summary) = r::solve(&rig, &chain, &start, &target, tolerance);
+        let (state, summary) = r::solve(&rig.pool, &chain, &start, &target, tolerance);
         print(&state, &summary)?;
         if !summary.reached {
             return Err(Failure::run(anyhow::anyhow!(
@@ -531,7 +531,7 @@ fn reach(a: cli::ReachArgs) -> Result<u8, Failure> {
         s.forward_kinematics();
         s
     };
-    let (state, summary) = r::solve(&rig, &chain, &start, &target, tolerance);
+    let (state, summary) = r::solve(&rig.pool, &chain, &start, &target, tolerance);
     print(&state, &summary)?;
     if !summary.reached {
         return Err(Failure::run(anyhow::anyhow!(

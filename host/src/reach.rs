@@ -146,10 +146,11 @@ pub struct Summary {
     pub evaluations: u16,
 }
 
-/// Solves for `target` from the state `start`, and returns the solved state (every phase
-/// run) with its summary.
+/// Solves for `target` from the state `start` (of `pool`'s hierarchy), and returns the
+/// solved state (every phase run; its sample holds the key pose's deltas) with its summary.
+/// The rig loader calls it too, before there is a [`Rig`].
 pub fn solve(
-    rig: &Rig,
+    pool: &HierarchicalPosePool<'static, MAX_JOINTS, MAX_POSES>,
     chain: &HostChain,
     start: &HierarchyState<'static, MAX_JOINTS>,
     target: &ReachTarget,
@@ -159,18 +160,19 @@ pub fn solve(
     let mut state = start.clone();
     write_solution(
         &r,
-        rig.pool.base_pose().spatial_poses,
+        pool.base_pose().spatial_poses,
         state.sample_mut().spatial_poses,
     );
     // The rest of the phases from the new sample: the same state `pose` would show.
-    let _ = state.concat(&rig.pool);
-    state.convert(rig.pool.euler_order());
+    let _ = state.concat(pool);
+    state.convert(pool.euler_order());
     state.forward_kinematics();
+    let hierarchy = pool.hierarchy();
     let mut nodes = chain.nodes();
     let root = nodes.next().unwrap_or(NodeIndex(0));
     let effector = chain.nodes().last().unwrap_or(root);
     let name = |n: NodeIndex| {
-        rig.hierarchy
+        hierarchy
             .node(n)
             .map_or("?", |n| n.name.as_str())
             .to_string()
@@ -219,7 +221,15 @@ fn point(p: &[f64; 3]) -> String {
 /// The summary in words, one line.
 pub fn summary_text(s: &Summary) -> String {
     let pitch = match s.pitch {
-        Some(p) => format!(", pitch {:.2} deg (asked {p} deg)", s.pitch_reached),
+        // A pitch of -0.001 reads 0.00, not -0.00.
+        Some(p) => format!(
+            ", pitch {:.2} deg (asked {p} deg)",
+            if s.pitch_reached.abs() < 0.005 {
+                0.0
+            } else {
+                s.pitch_reached
+            }
+        ),
         None => String::new(),
     };
     format!(

@@ -28,6 +28,8 @@ use toml::Spanned;
 
 use armature_core::dynamixel::control_table::{self as ct, Model};
 
+mod targets;
+
 /// Most joints a rig may have.
 pub const MAX_JOINTS: usize = 48;
 /// Most hierarchical poses (the base pose and key poses).
@@ -284,6 +286,8 @@ struct KeyPoseFile {
     name: Spanned<String>,
     #[serde(default)]
     joints: BTreeMap<Spanned<String>, KeyJointFile>,
+    /// A target to solve the pose for (`rig/targets.rs`).
+    reach: Option<Spanned<targets::ReachFile>>,
 }
 
 #[derive(Deserialize)]
@@ -439,7 +443,7 @@ impl Loader<'_> {
         };
 
         let (hierarchy, joint_index, channels, base) = self.joints(&file, angle_unit)?;
-        let (pool, pose_names) = self.key_poses(
+        let (mut pool, pose_names) = self.key_poses(
             &file,
             hierarchy,
             &joint_index,
@@ -450,6 +454,16 @@ impl Loader<'_> {
         )?;
         let clips = self.clips(&file, &pose_names)?;
         let servo_map = self.servos(&file, &joint_index, &channels, angle_unit)?;
+        // Key poses given as targets, solved now that the servo limits are known.
+        targets::solve(
+            file.key_poses
+                .iter()
+                .map(|kp| (kp.name.get_ref().as_str(), kp.reach.as_ref())),
+            &mut pool,
+            &servo_map,
+            angle_unit,
+            &|span, message| self.err(span, message),
+        )?;
 
         let baud = match file.bus.as_ref().and_then(|b| b.baud.as_ref()) {
             None => 1_000_000,
