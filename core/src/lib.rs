@@ -14,7 +14,8 @@
 //!   copy, invert, concat, lerp, scale, N-way, additive, masked);
 //! - [`state`]: hierarchy states (sample, local, object, object-inverse) and the four-phase
 //!   update: interpolate, concatenate, convert, forward kinematics; [`kinematics`]: FK,
-//!   the object-space inverse and IK (local from object);
+//!   the object-space inverse and IK (local from object), and [`kinematics::reach`]: the
+//!   joint values that put an effector on a point (task space);
 //! - [`clip`]: keyframes, clips and the clip controller that says which key poses to
 //!   blend when; [`layer`]: a second clip played on top of the first, additively or by
 //!   mask; [`scene`]: the lab's three states of one pose pool;

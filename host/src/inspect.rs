@@ -6,6 +6,7 @@
 //! `--angles` sets channel values by hand ([`parse_values`]): they replace the sample pose's
 //! values on the named channels after interpolation, as a key pose would hold them, so any
 //! configuration of a rig can be posed and checked.
+//! [`report`] describes any hierarchy state so (`reach` prints its answer with it).
 
 use crate::rig::{Rig, MAX_JOINTS};
 use crate::stream::HostLayer;
@@ -404,6 +405,15 @@ pub fn compute(
     rig: &Rig,
     choice: &PoseChoice,
 ) -> Result<(PoseReport, HierarchyState<'static, MAX_JOINTS>), PoseError> {
+    let state = state_for(rig, choice)?;
+    Ok((report(rig, &state), state))
+}
+
+/// The hierarchy state of `choice`, every phase run (`reach` starts from one).
+pub fn state_for(
+    rig: &Rig,
+    choice: &PoseChoice,
+) -> Result<HierarchyState<'static, MAX_JOINTS>, PoseError> {
     // Multi-axis rotations blend as playback blends them.
     let mut state =
         HierarchyState::new(rig.hierarchy).with_rotation_blend(RotationBlend::Quaternion);
@@ -436,7 +446,7 @@ pub fn compute(
                 let mut layer = HostLayer::new(&rig.pool, &rig.clips, spec)?;
                 layer.update(*time_s as f32)?;
                 layer.update_state(&rig.pool, *mode, c.interpolation(*mode), &mut state)?;
-                return Ok((report(rig, &state), state));
+                return Ok(state);
             }
             c.interpolation(*mode)
         }
@@ -460,11 +470,12 @@ pub fn compute(
             .map_or_else(|| i.to_string(), |n| n.name.as_str().to_string());
         return Err(PoseError::Overflow(name));
     }
-    Ok((report(rig, &state), state))
+    Ok(state)
 }
 
-/// The report of a state's poses, joint by joint and servo by servo.
-fn report(rig: &Rig, state: &HierarchyState<'_, MAX_JOINTS>) -> PoseReport {
+/// The report of a hierarchy state of `rig` (every phase run), joint by joint and servo by
+/// servo.
+pub fn report(rig: &Rig, state: &HierarchyState<'_, MAX_JOINTS>) -> PoseReport {
     let unit = rig.angle_unit;
     let angles = |v: [f32; 3]| v.map(|d| unit.from_degrees(decimal(d)));
     let trs = |p: &SpatialPose| Trs {

@@ -135,13 +135,22 @@ impl Loader<'_> {
         // Every check has passed; only now are the hierarchy and the keyframes leaked, so a
         // file that fails to load leaks nothing (the fuzz test loads a million of them).
         let hierarchy: &'static Hierarchy<MAX_JOINTS> = Box::leak(Box::new(joints.hierarchy));
-        let pool = self.pose_pool(
+        let mut pool = self.pose_pool(
             &file,
             hierarchy,
             &joints.channels,
             &joints.base,
             &key_poses,
             euler_order,
+        )?;
+        super::targets::solve(
+            file.key_poses
+                .iter()
+                .map(|kp| (kp.name.get_ref().as_str(), kp.reach.as_ref())),
+            &mut pool,
+            &servo_map,
+            angle_unit,
+            &|span, message| self.err(span, message),
         )?;
         let clips = self.clip_pool(Box::leak(Box::new(keyframes)), &clip_plans)?;
 

@@ -19,6 +19,7 @@ mod layer;
 mod load;
 mod schema;
 mod servos;
+mod targets;
 
 pub use convert::{number, AngleUnit};
 

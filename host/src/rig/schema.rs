@@ -59,6 +59,8 @@ pub(super) struct KeyPoseFile {
     pub name: Spanned<String>,
     #[serde(default)]
     pub joints: BTreeMap<Spanned<String>, KeyJointFile>,
+    /// A target the pose is solved for at load time (`targets.rs`).
+    pub reach: Option<Spanned<super::targets::ReachFile>>,
 }
 
 /// What one key pose does to one joint (deltas on its base pose).
