@@ -6,7 +6,9 @@
 //! faults to inject on demand.
 //!
 //! The servo model ([`servo`]) uses nothing beyond `core` and `armature-core`: time is an
-//! argument, replies go to a sink. The std side ([`bus`]) runs it on a pty in a thread;
+//! argument, replies go to a sink. The std side ([`bus`]) runs it on a pty in a thread, or
+//! in memory behind an `embedded-io` [`MockPort`] ([`mock`]), so firmware code written
+//! against `armature-bus` runs against the same servos in a plain `cargo test`;
 //! [`cli`] holds the options of the `armature-sim` binary.
 //!
 //! The Cortex-M4F firmware in `firmware/` is built and run under QEMU by the dev-only
@@ -32,6 +34,8 @@ mod error;
 pub mod fault;
 pub mod servo;
 
+pub use bus::mock;
+pub use bus::mock::{MockClock, MockPort};
 pub use bus::{
     BusConfig, Clock, FaultEvent, LoggedInstruction, ManualClock, ServoConfig, SystemClock,
     VirtualBus,

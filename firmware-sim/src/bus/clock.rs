@@ -9,6 +9,16 @@ use std::time::{Duration, Instant};
 pub trait Clock: Send + Sync {
     /// Time since the clock's epoch.
     fn now(&self) -> Duration;
+
+    /// Returns once the clock reads `t` or later, as far as the clock can tell: the default
+    /// sleeps the difference in real time once (a clock of another kind may still read
+    /// earlier after it).
+    fn wait_until(&self, t: Duration) {
+        let now = self.now();
+        if t > now {
+            std::thread::sleep(t - now);
+        }
+    }
 }
 
 /// Real time since the clock was made.
@@ -54,5 +64,11 @@ impl ManualClock {
 impl Clock for ManualClock {
     fn now(&self) -> Duration {
         Duration::from_nanos(self.0.load(Ordering::SeqCst))
+    }
+
+    /// Jumps to `t` (never back): waiting on a manual clock takes no time.
+    fn wait_until(&self, t: Duration) {
+        let nanos = u64::try_from(t.as_nanos()).unwrap_or(u64::MAX);
+        self.0.fetch_max(nanos, Ordering::SeqCst);
     }
 }

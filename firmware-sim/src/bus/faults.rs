@@ -1,10 +1,11 @@
-//! The configured faults as the bus thread applies them: state faults (a silent servo, a
+//! The configured faults as the server applies them: state faults (a silent servo, a
 //! hardware error) striking servos as their instructions arrive, and per-response faults
 //! (drop, delay, corrupt, truncate, junk, garble) applied to each reply on its way to the
-//! wire, which then waits for its wire time. What a fault is and how it garbles bytes is
-//! `crate::fault`'s; reading frames and dispatching them is `server`'s.
+//! wire, which then waits for its wire time (on the transport's wire clock). What a fault
+//! is and how it garbles bytes is `crate::fault`'s; reading frames and dispatching them is
+//! `server`'s.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use armature_core::dynamixel as dxl;
 
@@ -117,8 +118,8 @@ impl Server {
                 junk.extend_from_slice(&frame);
                 frame = junk;
             }
-            let now = Instant::now();
-            let start = self.cursor.max(now);
+            // On the transport's wire clock: the reply starts when the line is free.
+            let start = self.cursor.max(self.wire_now);
             let mut due = start + late;
             if self.wire_timing {
                 let bits = frame.len() as u64 * 10;

@@ -1,16 +1,19 @@
-//! The std side of the simulator: a set of virtual servos served on a pseudo-terminal. A
-//! thread reads what clients write to the pty, feeds core's incremental [`Receiver`],
-//! hands each instruction to the servo model's dispatcher and writes the replies back,
-//! after the wire time and faults the configuration asks for.
+//! The std side of the simulator: a set of virtual servos served on a pseudo-terminal or
+//! in memory. What clients write goes through core's incremental [`Receiver`], each
+//! instruction to the servo model's dispatcher, and the replies come back after the wire
+//! time and faults the configuration asks for.
 //!
-//! The slave end of the pty stays open in the bus thread, so its `/dev/pts/N` path stays
-//! valid between clients and the master never sees a hang-up; it disappears when the bus
-//! stops.
+//! On a pty ([`VirtualBus::start`]) a thread serves the master end; the slave end stays
+//! open in it, so its `/dev/pts/N` path stays valid between clients and the master never
+//! sees a hang-up; it disappears when the bus stops. In memory
+//! ([`VirtualBus::in_memory`]) there is no thread and no pty: the [`MockPort`]
+//! it returns serves each write as it is made, on any OS.
 //!
-//! This module is the API ([`VirtualBus`]) and what it shares with the thread. The
+//! This module is the API ([`VirtualBus`]) and what it shares with the transports. The
 //! configuration is in `config`, the clocks in `clock`, the records kept in `log`, the
-//! thread in `server` and the faults it applies in `faults`; their public items are
-//! re-exported here, so `bus::BusConfig` and the rest keep their paths.
+//! byte-level serving in `server` and the faults it applies in `faults`, the pty thread in
+//! `pty`; their public items are re-exported here, so `bus::BusConfig` and the rest keep
+//! their paths.
 //!
 //! [`Receiver`]: armature_core::dynamixel::Receiver
 
@@ -18,13 +21,14 @@ mod clock;
 mod config;
 mod faults;
 mod log;
+pub mod mock;
+mod pty;
 mod server;
 
 pub use clock::{Clock, ManualClock, SystemClock};
 pub use config::{BusConfig, ServoConfig};
 pub use log::{FaultEvent, LoggedInstruction, HISTORY};
 
-use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -32,19 +36,17 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use armature_core::dynamixel::control_table::{Address, Ticks};
-use armature_core::dynamixel::{Receiver, ServoId};
+use armature_core::dynamixel::ServoId;
 use serialport::{SerialPort, TTYPort};
 
 use crate::servo::{Micros, Servo};
 use crate::SimError;
-use faults::FaultState;
 use log::History;
+use mock::MockPort;
+use pty::PtyServer;
 use server::Server;
 
-/// Scratch space for read replies (a whole control table per servo for fast reads).
-const SCRATCH: usize = 16 * 1024;
-
-/// What the bus thread and the API share.
+/// What the transport and the API share.
 struct Shared {
     servos: Vec<Servo>,
     goals: Vec<History<i32>>,
@@ -52,7 +54,8 @@ struct Shared {
     faults: History<FaultEvent>,
 }
 
-/// Virtual servos on a pseudo-terminal, served until [`VirtualBus::stop`] or drop.
+/// Virtual servos on a pseudo-terminal, served until [`VirtualBus::stop`] or drop, or in
+/// memory behind a [`MockPort`].
 pub struct VirtualBus {
     path: PathBuf,
     shared: Arc<Mutex<Shared>>,
@@ -90,6 +93,46 @@ impl VirtualBus {
         config: BusConfig,
         clock: Arc<dyn Clock>,
     ) -> Result<VirtualBus, SimError> {
+        let (mut bus, server) = VirtualBus::build(&config, clock)?;
+        let (master, slave) = TTYPort::pair()?;
+        bus.path = PathBuf::from(slave.name().ok_or(SimError::NoPtyPath)?);
+        let pty = PtyServer {
+            master,
+            slave,
+            stop: Arc::clone(&bus.stop),
+            server,
+            epoch: Instant::now(),
+        };
+        bus.thread = Some(
+            std::thread::Builder::new()
+                .name("armature-sim-bus".into())
+                .spawn(move || pty.run())?,
+        );
+        Ok(bus)
+    }
+
+    /// The same servos, models, faults and inspection as [`VirtualBus::start`], served in
+    /// memory: no pty and no thread, on any OS. The [`MockPort`] is the client's end, an
+    /// `embedded-io` port (blocking and async); each write to it is served as it is made.
+    /// Time is a [`ManualClock`] that moves only when the client waits
+    /// ([`MockPort::clock`]'s `idle`), so runs are exact and take no wall time; the wire
+    /// time and the faults' delays are counted on it. [`VirtualBus::path`] is empty.
+    pub fn in_memory(config: BusConfig) -> Result<(VirtualBus, MockPort), SimError> {
+        VirtualBus::in_memory_with_clock(config, Arc::new(ManualClock::new()))
+    }
+
+    /// Like [`VirtualBus::in_memory`], on `clock` (a [`SystemClock`] for real time: the
+    /// client's waits then sleep).
+    pub fn in_memory_with_clock(
+        config: BusConfig,
+        clock: Arc<dyn Clock>,
+    ) -> Result<(VirtualBus, MockPort), SimError> {
+        let (bus, server) = VirtualBus::build(&config, Arc::clone(&clock))?;
+        Ok((bus, MockPort::serving(server, clock)))
+    }
+
+    /// The servos and the server for `config`, no transport yet.
+    fn build(config: &BusConfig, clock: Arc<dyn Clock>) -> Result<(VirtualBus, Server), SimError> {
         let code = config.checked_baud_code()?;
         let now = micros(clock.now());
         let servos: Vec<Servo> = config
@@ -97,45 +140,26 @@ impl VirtualBus {
             .iter()
             .map(|s| Servo::new(s.model, s.id, code, now))
             .collect();
-        let (master, slave) = TTYPort::pair()?;
-        let path = PathBuf::from(slave.name().ok_or(SimError::NoPtyPath)?);
         let shared = Arc::new(Mutex::new(Shared {
             goals: (0..servos.len()).map(|_| History::new()).collect(),
             servos,
             log: History::new(),
             faults: History::new(),
         }));
-        let stop = Arc::new(AtomicBool::new(false));
-        let mut server = Server {
-            master,
-            slave,
-            shared: Arc::clone(&shared),
-            clock: Arc::clone(&clock),
-            stop: Arc::clone(&stop),
-            baud: config.baud,
-            baud_code: code,
-            wire_timing: config.wire_timing,
-            faults: FaultState::new(&config),
-            rx: Box::new(Receiver::new()),
-            mirror: Vec::new(),
-            out: VecDeque::new(),
-            cursor: Instant::now(),
-            scratch: vec![0; SCRATCH],
-        };
+        let mut server = Server::new(Arc::clone(&shared), Arc::clone(&clock), config, code);
         server.start_faults();
-        let thread = std::thread::Builder::new()
-            .name("armature-sim-bus".into())
-            .spawn(move || server.run())?;
-        Ok(VirtualBus {
-            path,
+        let bus = VirtualBus {
+            path: PathBuf::new(),
             shared,
             clock,
-            stop,
-            thread: Some(thread),
-        })
+            stop: Arc::new(AtomicBool::new(false)),
+            thread: None,
+        };
+        Ok((bus, server))
     }
 
-    /// The pty's path (`/dev/pts/N`): open it as a serial port at any baud rate.
+    /// The pty's path (`/dev/pts/N`): open it as a serial port at any baud rate. Empty for
+    /// a bus in memory.
     pub fn path(&self) -> &Path {
         &self.path
     }

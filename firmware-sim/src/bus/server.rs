@@ -1,35 +1,31 @@
-//! The bus thread: reads what clients write to the pty, cuts it into frames with core's
-//! incremental receiver (holding a frame in progress rather than cutting it off when the
-//! pty hands it over in pieces), logs each instruction, and hands it to the servo model's
-//! dispatcher. What becomes of the replies on their way out (faults, wire time) is in
-//! `faults`; the API that starts and inspects the bus is the parent module's.
+//! Serving bytes: what clients write is cut into frames with core's incremental receiver
+//! (holding a frame in progress rather than cutting it off when it comes in pieces), each
+//! instruction is logged and handed to the servo model's dispatcher, and the replies are
+//! queued, each with the time it is due on the wire. What becomes of the replies on their
+//! way out (faults, wire time) is in `faults`. The transport is not this module's: the
+//! pty thread (`pty`) and the in-memory mock port (`crate::mock`) both move bytes in and
+//! out of a [`Server`], so both serve the same models, faults and hand.
 
 use std::collections::VecDeque;
-use std::io::{ErrorKind, Read, Write};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use armature_core::dynamixel::control_table::Ticks;
 use armature_core::dynamixel::{
     self as dxl, FrameError, Instruction, InstructionPacket, Receiver, ServoId,
 };
-use serialport::{ClearBuffer, SerialPort, TTYPort};
 
 use super::faults::{strike_state_faults, FaultState};
 use super::{lock, micros, Clock, LoggedInstruction, Shared};
 use crate::servo::dispatch::{self, Reply, Sink};
 
 /// The receive buffer: the longest instruction frame the servos take.
-const RX_CAPACITY: usize = 4096;
-/// The longest the bus thread blocks before looking at its stop flag.
-const POLL: Duration = Duration::from_millis(10);
-/// Unread bytes in the pty above which nobody is reading: they are thrown away, as a UART
-/// overruns, rather than block the bus thread when the buffer fills.
-const STALE_INPUT: u32 = 2048;
+pub(super) const RX_CAPACITY: usize = 4096;
+/// Scratch space for read replies (a whole control table per servo for fast reads).
+const SCRATCH: usize = 16 * 1024;
 
-// The replies and frames below, and the thread's state, are open to the parent module,
-// which builds the thread, and to `faults`, which encodes and queues the replies.
+// The replies and frames below, and the server's state, are open to the parent module,
+// which builds the server, and to `faults`, which encodes and queues the replies.
 
 /// A reply made by the dispatcher, owned so it outlives the lock.
 pub(super) struct OwnedReply {
@@ -64,17 +60,15 @@ impl Sink for Collect {
 
 /// A frame waiting for its time on the wire.
 pub(super) struct Pending {
-    pub(super) due: Instant,
+    /// On the transport's wire clock (see [`Server::wire_now`]).
+    pub(super) due: Duration,
     pub(super) bytes: Vec<u8>,
 }
 
-/// The bus thread's state.
+/// The serving state, whatever carries the bytes.
 pub(super) struct Server {
-    pub(super) master: TTYPort,
-    pub(super) slave: TTYPort,
     pub(super) shared: Arc<Mutex<Shared>>,
     pub(super) clock: Arc<dyn Clock>,
-    pub(super) stop: Arc<AtomicBool>,
     pub(super) baud: u32,
     pub(super) baud_code: u8,
     pub(super) wire_timing: bool,
@@ -85,67 +79,103 @@ pub(super) struct Server {
     pub(super) mirror: Vec<u8>,
     pub(super) out: VecDeque<Pending>,
     /// When the last queued reply finishes on the wire.
-    pub(super) cursor: Instant,
+    pub(super) cursor: Duration,
     pub(super) scratch: Vec<u8>,
+    /// The wire clock's time at the last call in: when replies made now start. The pty
+    /// times the wire in real time whatever the servos' clock; the mock port on the
+    /// servos' clock, so a manual clock makes its timing exact.
+    pub(super) wire_now: Duration,
+    /// When bytes last came in, on the wire clock.
+    last_rx: Duration,
+    /// Silence of this long ends a frame in progress (see [`Server::idle_check`]).
+    idle: Duration,
+    /// A frame in progress outlived the silence with nothing behind it: it is held, and
+    /// cut off only when the next bytes begin a new frame.
+    held: bool,
 }
 
 impl Server {
-    pub(super) fn run(mut self) {
-        let mut buf = [0u8; 1024];
-        let mut last_rx = Instant::now();
+    /// Serving state for `shared`'s servos at `baud` (Baud Rate code `baud_code`).
+    pub(super) fn new(
+        shared: Arc<Mutex<Shared>>,
+        clock: Arc<dyn Clock>,
+        config: &super::BusConfig,
+        baud_code: u8,
+    ) -> Server {
         // Silence of this long ends a frame in progress when another frame is buffered behind
         // it: a few bytes' time, and at least 20 ms, because a client's writes reach a pty in
         // pieces with gaps a real wire never has (QEMU's UART under load pauses for
         // milliseconds mid-frame). It stays under dynamixel2's 34 ms reply timeout, so a
         // frame hidden behind a cut-off one is answered in time.
-        let idle =
-            Duration::from_micros((20 * 10 * 1_000_000 / u64::from(self.baud.max(1))).max(20_000));
+        let idle = Duration::from_micros(
+            (20 * 10 * 1_000_000 / u64::from(config.baud.max(1))).max(20_000),
+        );
+        Server {
+            shared,
+            clock,
+            baud: config.baud,
+            baud_code,
+            wire_timing: config.wire_timing,
+            faults: FaultState::new(config),
+            rx: Box::new(Receiver::new()),
+            mirror: Vec::new(),
+            out: VecDeque::new(),
+            cursor: Duration::ZERO,
+            scratch: vec![0; SCRATCH],
+            wire_now: Duration::ZERO,
+            last_rx: Duration::ZERO,
+            idle,
+            held: false,
+        }
+    }
+
+    /// Takes bytes a client wrote, at `now` on the wire clock.
+    pub(super) fn receive(&mut self, bytes: &[u8], now: Duration) {
+        self.wire_now = now;
         // A frame in progress with nothing behind it is held, not cut off, at the limit: on a
         // busy machine the kernel can hand one write to the master in two pieces more than
         // 20 ms apart, and cutting it then loses a good frame. It is cut off when the next
         // bytes begin with a header (the client has moved on to a new frame).
-        let mut held = false;
-        while !self.stop.load(Ordering::SeqCst) {
-            let now = Instant::now();
-            while self.out.front().is_some_and(|p| p.due <= now) {
-                if let Some(p) = self.out.pop_front() {
-                    self.send(&p.bytes);
-                }
-            }
-            let mut wait = POLL;
-            if let Some(p) = self.out.front() {
-                wait = wait.min(p.due.saturating_duration_since(now));
-            }
-            if self.rx.buffered() > 0 && !held {
-                wait = wait.min((last_rx + idle).saturating_duration_since(now));
-            }
-            let _ = self.master.set_timeout(wait);
-            match self.master.read(&mut buf) {
-                Ok(n) if n > 0 => {
-                    last_rx = Instant::now();
-                    let bytes = buf.get(..n).unwrap_or(&[]);
-                    if held && bytes.starts_with(&dxl::HEADER) {
-                        self.rx.line_idle();
-                        self.process();
-                    }
-                    held = false;
-                    self.feed(bytes);
-                }
-                Ok(_) => {}
-                Err(e) if e.kind() == ErrorKind::TimedOut || e.kind() == ErrorKind::Interrupted => {
-                }
-                // Nothing sensible to do about other errors but not spin on them.
-                Err(_) => std::thread::sleep(Duration::from_millis(1)),
-            }
-            if self.rx.buffered() > 0 && !held && last_rx.elapsed() >= idle {
-                if self.frame_behind_first() {
-                    self.rx.line_idle();
-                    self.process();
-                } else {
-                    held = true;
-                }
+        if self.held && bytes.starts_with(&dxl::HEADER) {
+            self.rx.line_idle();
+            self.process();
+        }
+        self.held = false;
+        self.last_rx = now;
+        self.feed(bytes);
+    }
+
+    /// When [`Server::idle_check`] next has something to decide, if anything is buffered.
+    pub(super) fn idle_deadline(&self) -> Option<Duration> {
+        (self.rx.buffered() > 0 && !self.held).then_some(self.last_rx + self.idle)
+    }
+
+    /// At `now`: a frame in progress the line has been silent on for the idle time is cut
+    /// off if a frame is buffered behind it, else held.
+    pub(super) fn idle_check(&mut self, now: Duration) {
+        self.wire_now = now;
+        if self.rx.buffered() > 0 && !self.held && now.saturating_sub(self.last_rx) >= self.idle {
+            if self.frame_behind_first() {
+                self.rx.line_idle();
+                self.process();
+            } else {
+                self.held = true;
             }
         }
+    }
+
+    /// The next reply frame due by `now`, if any.
+    pub(super) fn pop_due(&mut self, now: Duration) -> Option<Vec<u8>> {
+        if self.out.front().is_some_and(|p| p.due <= now) {
+            self.out.pop_front().map(|p| p.bytes)
+        } else {
+            None
+        }
+    }
+
+    /// When the next queued reply is due, if one is queued.
+    pub(super) fn next_due(&self) -> Option<Duration> {
+        self.out.front().map(|p| p.due)
     }
 
     /// Whether a whole header follows the start of the frame in progress. After
@@ -154,15 +184,6 @@ impl Server {
         self.mirror
             .get(1..)
             .is_some_and(|rest| rest.windows(dxl::HEADER.len()).any(|w| w == dxl::HEADER))
-    }
-
-    /// Writes a frame to the clients, throwing away what nobody has read.
-    fn send(&mut self, bytes: &[u8]) {
-        if self.slave.bytes_to_read().is_ok_and(|n| n > STALE_INPUT) {
-            let _ = self.slave.clear(ClearBuffer::Input);
-        }
-        let _ = self.master.set_timeout(Duration::from_millis(50));
-        let _ = self.master.write_all(bytes);
     }
 
     fn feed(&mut self, mut bytes: &[u8]) {
