@@ -1,6 +1,7 @@
-//! The firmware's bus (`firmware/src/bus/`, plain core code) compiled for the host and
-//! driven through core's `ServoBus` trait over a scripted port: a line whose replies arrive
-//! at chosen microseconds, and a clock that moves only when the bus reads or waits on it.
+//! The firmware's bus (`armature-bus`'s `Bus` at the sizes and timeouts of
+//! `firmware/src/bus/`, compiled for the host) driven through core's `ServoBus` trait over
+//! a scripted `embedded-io` port: a line whose replies arrive at chosen microseconds, and
+//! a clock that moves only when the bus reads or idles on it.
 //! Complete rounds in any chunking, silence, late, duplicate, foreign and malformed replies,
 //! corrupted and cut-off frames, polls that wait and polls that must not, the acknowledged
 //! exchanges of start-up, and the feedback the tick loop keeps. No embedded toolchain
@@ -13,19 +14,26 @@ mod support;
 #[allow(dead_code)]
 mod bus;
 
+use armature_bus::{Clock, Error};
+
 use armature_core::dynamixel::bus::{BusError, BusErrorKind, Micros, ReadFault, Reading, ServoBus};
 use armature_core::dynamixel::control_table::{ModelNumber, PRESENT_POSITION, TORQUE_ENABLE};
 use armature_core::dynamixel::{self, ErrorField, ErrorNumber, ServoId};
 use armature_core::servo::{TickRange, Ticks};
-use bus::{
-    Bus, Feedback, Port, EXCHANGE_TIMEOUT_TICKS, IDS, REPLY_TIMEOUT_TICKS, SERVO_COUNT,
-    STARTUP_TIMEOUT_TICKS,
-};
+use bus::{Feedback, EXCHANGE_TIMEOUT, IDS, REPLY_TIMEOUT, SERVO_COUNT, STARTUP_TIMEOUT};
 use std::cell::RefCell;
 use std::rc::Rc;
 
 /// Microseconds per tick: the firmware's 100 Hz.
 const TICK_US: u64 = 10_000;
+
+/// The firmware's timeouts, in ticks.
+const REPLY_TIMEOUT_TICKS: u32 = REPLY_TIMEOUT.0 / TICK_US as u32;
+const STARTUP_TIMEOUT_TICKS: u32 = STARTUP_TIMEOUT.0 / TICK_US as u32;
+const EXCHANGE_TIMEOUT_TICKS: u32 = EXCHANGE_TIMEOUT.0 / TICK_US as u32;
+
+/// The firmware's bus on the scripted line.
+type Bus = bus::Bus<FakePort, FakeClock>;
 
 const GOALS: [Ticks; SERVO_COUNT] = [
     Ticks(2000),
@@ -65,16 +73,37 @@ impl Line {
 #[derive(Clone, Default)]
 struct FakePort(Rc<RefCell<Line>>);
 
-impl Port for FakePort {
-    fn send(&mut self, bytes: &[u8]) {
+impl embedded_io::ErrorType for FakePort {
+    type Error = std::convert::Infallible;
+}
+
+impl embedded_io::Write for FakePort {
+    fn write(&mut self, bytes: &[u8]) -> Result<usize, Self::Error> {
         let mut line = self.0.borrow_mut();
         line.sent.push(bytes.to_vec());
         if let Some((after, reply)) = line.answer.take() {
             line.arrive(after, &reply);
         }
+        Ok(bytes.len())
     }
 
-    fn receive(&mut self, out: &mut [u8]) -> usize {
+    fn flush(&mut self) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
+impl embedded_io::ReadReady for FakePort {
+    fn read_ready(&mut self) -> Result<bool, Self::Error> {
+        let line = self.0.borrow();
+        Ok(line
+            .incoming
+            .first()
+            .is_some_and(|(at, _)| *at <= line.now_us))
+    }
+}
+
+impl embedded_io::Read for FakePort {
+    fn read(&mut self, out: &mut [u8]) -> Result<usize, Self::Error> {
         let mut line = self.0.borrow_mut();
         let now = line.now_us;
         let ready = line
@@ -86,36 +115,41 @@ impl Port for FakePort {
         for (o, (_, b)) in out.iter_mut().zip(line.incoming.drain(..ready)) {
             *o = b;
         }
-        ready
+        Ok(ready)
     }
+}
 
-    fn ticks(&mut self) -> u32 {
-        (self.0.borrow().now_us / TICK_US) as u32
-    }
+/// The line's clock: each reading moves it on by `micros_step` (a busy loop's cost), and
+/// idling sleeps to the next interrupt, the next byte due or the next tick.
+struct FakeClock(Rc<RefCell<Line>>);
 
-    fn micros(&mut self) -> u32 {
+impl Clock for FakeClock {
+    fn now_us(&mut self) -> u32 {
         let mut line = self.0.borrow_mut();
         line.micros_reads += 1;
         line.now_us += line.micros_step;
         line.now_us as u32
     }
 
-    fn wait(&mut self, tick: u32) {
-        // Sleeps to the next interrupt: the next byte due, or the next tick.
+    fn idle(&mut self) {
         let mut line = self.0.borrow_mut();
         line.waits += 1;
-        let next_tick = (u64::from(tick) + 1) * TICK_US;
+        let next_tick = (line.now_us / TICK_US + 1) * TICK_US;
         let next_byte = line.incoming.first().map_or(u64::MAX, |(at, _)| *at);
         line.now_us = line.now_us.max(next_tick.min(next_byte));
     }
 }
 
 /// A bus on a fresh line at tick `tick`, and the line.
-fn bus_at(tick: u64) -> (Bus<FakePort>, Rc<RefCell<Line>>) {
+fn bus_at(tick: u64) -> (Bus, Rc<RefCell<Line>>) {
     let port = FakePort::default();
     let line = port.0.clone();
     line.borrow_mut().at_tick(tick);
-    (Bus::new(port), line)
+    let mut bus = Bus::new(port, FakeClock(line.clone()));
+    // As start-up leaves them for the tick loop.
+    bus.set_reply_timeout(REPLY_TIMEOUT);
+    bus.set_exchange_timeout(EXCHANGE_TIMEOUT);
+    (bus, line)
 }
 
 fn id(n: u8) -> ServoId {
@@ -143,7 +177,7 @@ fn at_goals(offset: i32) -> [Reading; SERVO_COUNT] {
 }
 
 /// A bus at tick `tick` with one read of every servo out.
-fn reading(tick: u64) -> (Bus<FakePort>, Rc<RefCell<Line>>) {
+fn reading(tick: u64) -> (Bus, Rc<RefCell<Line>>) {
     let (mut bus, line) = bus_at(tick);
     bus.request_present(&IDS).unwrap();
     let sent = line.borrow().sent.clone();
@@ -156,7 +190,7 @@ fn reading(tick: u64) -> (Bus<FakePort>, Rc<RefCell<Line>>) {
     (bus, line)
 }
 
-fn poll(bus: &mut Bus<FakePort>, readings: &mut [Reading; SERVO_COUNT]) -> bool {
+fn poll(bus: &mut Bus, readings: &mut [Reading; SERVO_COUNT]) -> bool {
     bus.poll_present(readings, Micros::ZERO).unwrap()
 }
 
@@ -184,18 +218,12 @@ fn what_does_not_fit_is_refused_not_sent() {
     let goals = vec![Ticks(2048); many.len()];
     let e = bus.write_goals(&many, &goals).unwrap_err();
     assert_eq!((e.kind(), e.servo()), (BusErrorKind::Other, None));
-    assert_eq!(
-        bus.request_present(&many).unwrap_err(),
-        bus::Error::Unsendable
-    );
+    assert_eq!(bus.request_present(&many).unwrap_err(), Error::Unsendable);
     assert_eq!(
         bus.write(id(11), TORQUE_ENABLE, &[0; 60]).unwrap_err(),
-        bus::Error::Unsendable
+        Error::Unsendable
     );
-    assert_eq!(
-        bus.ping(ServoId::BROADCAST).unwrap_err(),
-        bus::Error::Unsendable
-    );
+    assert_eq!(bus.ping(ServoId::BROADCAST).unwrap_err(), Error::Unsendable);
     assert!(line.borrow().sent.is_empty());
     assert_eq!(e.to_string(), "instruction cannot be sent");
 }
@@ -222,7 +250,7 @@ fn a_complete_round_in_any_chunking() {
             "chunk {chunk}"
         );
         assert_eq!(s.rx_bytes as usize, bytes.len());
-        assert!((1..=2).contains(&s.reply_latency_max_ticks));
+        assert!((10_000..=20_000).contains(&s.reply_latency_max_us));
         assert_eq!(
             (s.rx_frame_errors, s.rx_unexpected, s.reply_timeouts),
             (0, 0, 0)
@@ -259,7 +287,7 @@ fn silence_times_out_after_the_timeout_and_not_before() {
 #[test]
 fn the_timeout_can_be_set_for_start_up() {
     let (mut bus, line) = bus_at(0);
-    bus.set_reply_timeout(STARTUP_TIMEOUT_TICKS);
+    bus.set_reply_timeout(STARTUP_TIMEOUT);
     bus.request_present(&IDS).unwrap();
     let mut readings = [Reading::Pending; SERVO_COUNT];
     line.borrow_mut()
@@ -271,14 +299,17 @@ fn the_timeout_can_be_set_for_start_up() {
 }
 
 #[test]
-fn the_tick_count_may_wrap() {
-    let (mut bus, line) = reading(u64::from(u32::MAX));
-    line.borrow_mut().at_tick(1 << 32);
+fn the_clock_may_wrap() {
+    // Sent 4 ms before the microsecond count wraps, answered 10 ms later.
+    let (mut bus, line) = bus_at(0);
+    line.borrow_mut().now_us = u64::from(u32::MAX) - 4_000;
+    bus.request_present(&IDS).unwrap();
+    line.borrow_mut().now_us += 10_000;
     line.borrow_mut().arrive(0, &round(0));
     let mut readings = [Reading::Pending; SERVO_COUNT];
     assert!(poll(&mut bus, &mut readings));
     assert_eq!(readings, at_goals(0));
-    assert_eq!(bus.stats().reply_latency_max_ticks, 1);
+    assert_eq!(bus.stats().reply_latency_max_us, 10_000);
 }
 
 #[test]
@@ -391,13 +422,17 @@ fn line_noise_is_skipped() {
 }
 
 #[test]
-fn a_zero_wait_never_reads_the_clock_and_a_wait_ends_in_time() {
+fn a_zero_wait_reads_the_clock_once_and_a_wait_ends_in_time() {
     let (mut bus, line) = reading(0);
     line.borrow_mut().micros_step = 50;
     line.borrow_mut().arrive(3_000, &round(0));
+    let arrives = line.borrow().now_us + 3_000;
     let mut readings = [Reading::Pending; SERVO_COUNT];
+    let reads = line.borrow().micros_reads;
     assert!(!poll(&mut bus, &mut readings));
-    assert_eq!(line.borrow().micros_reads, 0);
+    // Once, for the read's timeout; it never idles.
+    assert_eq!(line.borrow().micros_reads - reads, 1);
+    assert_eq!(line.borrow().waits, 0);
 
     // Told to wait 1 ms for replies due in 3: back after 1 ms (one clock step over at
     // most), without them.
@@ -414,8 +449,8 @@ fn a_zero_wait_never_reads_the_clock_and_a_wait_ends_in_time() {
     // Told to wait 5 ms: back as soon as they are in.
     assert!(bus.poll_present(&mut readings, Micros(5_000)).unwrap());
     assert_eq!(readings, at_goals(0));
-    let waited = line.borrow().now_us - t0;
-    assert!((3_000..=3_050).contains(&waited), "{waited} us");
+    let late = line.borrow().now_us - arrives;
+    assert!(late <= 50, "{late} us after they came");
 }
 
 #[test]
@@ -472,7 +507,7 @@ fn an_acknowledged_write_sends_the_write_and_takes_its_status() {
     let line = line.borrow();
     assert_eq!(line.sent, [want[..n].to_vec()]);
     // It slept until the reply came, rather than spinning on the clock.
-    assert_eq!((line.waits, line.micros_reads), (1, 0));
+    assert_eq!(line.waits, 1);
     assert_eq!(line.now_us, 4 * TICK_US + 800);
 }
 
@@ -504,7 +539,7 @@ fn an_exchange_takes_only_its_servos_status_and_checks_it() {
     let failed = ErrorField::new(false, Some(ErrorNumber::DataRangeError));
     line.borrow_mut().answer = Some((100, status(12, failed, &[])));
     let e = bus.write(id(12), TORQUE_ENABLE, &[1]).unwrap_err();
-    assert_eq!(e, bus::Error::Status(id(12), failed));
+    assert_eq!(e, Error::Status(id(12), failed));
     assert_eq!(e.kind(), BusErrorKind::Status);
 
     // Data of the wrong length.
@@ -518,7 +553,7 @@ fn an_exchange_takes_only_its_servos_status_and_checks_it() {
     garbled[last] ^= 0x55;
     line.borrow_mut().answer = Some((100, garbled));
     let e = bus.write(id(12), TORQUE_ENABLE, &[1]).unwrap_err();
-    assert_eq!(e, bus::Error::Corrupt(id(12)));
+    assert_eq!(e, Error::Corrupt(id(12)));
 }
 
 #[test]
@@ -621,7 +656,7 @@ fn a_start_is_known_only_within_one_turn() {
 #[test]
 fn sync_reads_are_due_every_tenth_tick() {
     assert_eq!(bus::SYNC_READ_PERIOD_TICKS, support::SYNC_READ_PERIOD_TICKS);
-    let due: Vec<u32> = (0..35).filter(|&t| Bus::<FakePort>::read_due(t)).collect();
+    let due: Vec<u32> = (0..35).filter(|&t| bus::read_due(t)).collect();
     assert_eq!(due, [0, 10, 20, 30]);
 }
 

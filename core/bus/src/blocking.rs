@@ -1,8 +1,8 @@
 //! The blocking bus: core's [`ServoBus`] over any `embedded_io::{Read, Write, ReadReady}`
 //! port, an optional direction pin and a [`Clock`]. Nothing here waits longer than it is
 //! told: received bytes are taken only while the port says they are ready, so a poll with
-//! [`Micros::ZERO`] returns at once; waits are measured on the clock, with
-//! [`Clock::idle`] between looks.
+//! [`Micros::ZERO`] returns at once; a poll's wait is a busy loop on the clock, so it ends
+//! in time, and an exchange calls [`Clock::idle`] between looks.
 
 use armature_core::dynamixel::bus::{Micros, Reading, ServoBus};
 use armature_core::dynamixel::control_table::Address;
@@ -184,7 +184,8 @@ where
             if now.wrapping_sub(start) >= wait.0 {
                 return Ok(false);
             }
-            self.clock.idle();
+            // A busy wait, not `idle`: a board's idle may sleep to its next interrupt, past
+            // the end of a short wait. Exchanges, whose timeouts are long, do idle.
             now = self.clock.now_us();
         }
     }

@@ -90,9 +90,11 @@ pub trait Clock {
     /// only differences of two readings are used.
     fn now_us(&mut self) -> u32;
 
-    /// Called while the bus waits and nothing has arrived: a board may sleep until its
-    /// next interrupt here (`wfi`), a test clock may move on. The default does nothing,
-    /// so waits are busy loops.
+    /// Called while an acknowledged exchange (ping, read, write) waits and nothing has
+    /// arrived: a board may sleep until its next interrupt here (`wfi`; a byte received or
+    /// a timer tick must wake it), a test clock may move on. The default does nothing, so
+    /// the wait is a busy loop. A poll of Present Position never calls it: its waits are
+    /// short, and busy.
     fn idle(&mut self) {}
 }
 
@@ -127,14 +129,18 @@ impl embedded_hal::digital::OutputPin for NoPin {
 
 /// How a request for Present Position asks: one reply per servo (Sync Read, every X
 /// series), or one frame that carries every servo's answer (Fast Sync Read, firmware 45
-/// and later), which saves each reply's header and return delay.
+/// and later, with feature `fast-read`), which saves each reply's header and return delay.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum ReadMode {
     /// Sync Read (instruction 0x82).
     #[default]
     Sync,
-    /// Fast Sync Read (instruction 0x8A).
+    /// Fast Sync Read (instruction 0x8A). Behind feature `fast-read` (a default feature):
+    /// parsing its combined reply costs about 1.3 KB of flash, which a firmware that never
+    /// asks for it can leave out with `default-features = false`.
+    #[cfg(feature = "fast-read")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "fast-read")))]
     Fast,
 }
 

@@ -77,6 +77,9 @@ impl<const N: usize, const RX: usize, const TX: usize> Link<N, RX, TX> {
         sendable(dxl::write(&mut self.frame, id, address, data))
     }
 
+    // Not inlined: a firmware that sends goals from two places (a hold frame at start-up,
+    // the tick) would otherwise carry the encoder twice, ~850 B of flash.
+    #[inline(never)]
     pub(crate) fn encode_goals(
         &mut self,
         ids: &[ServoId],
@@ -92,6 +95,7 @@ impl<const N: usize, const RX: usize, const TX: usize> Link<N, RX, TX> {
         }
         let encode = match self.mode {
             ReadMode::Sync => dxl::sync_read,
+            #[cfg(feature = "fast-read")]
             ReadMode::Fast => dxl::fast_sync_read,
         };
         sendable(encode(&mut self.frame, PRESENT_POSITION, PRESENT_LEN, ids))
@@ -163,6 +167,7 @@ impl<const N: usize, const RX: usize, const TX: usize> Link<N, RX, TX> {
     }
 
     /// Microseconds until the open read's timeout (`u32::MAX` with none open).
+    #[cfg(feature = "async")]
     pub(crate) fn read_time_left(&self, now_us: u32) -> u32 {
         self.read.as_ref().map_or(u32::MAX, |r| {
             r.timeout_us.saturating_sub(now_us.wrapping_sub(r.sent_us))

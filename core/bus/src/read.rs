@@ -6,7 +6,9 @@
 //! they close. Nothing here touches a port or a clock: times are arguments.
 
 use armature_core::dynamixel::bus::{ReadFault, Reading};
-use armature_core::dynamixel::{FastSyncReadBlocks, ServoId, StatusPacket};
+#[cfg(feature = "fast-read")]
+use armature_core::dynamixel::FastSyncReadBlocks;
+use armature_core::dynamixel::{ServoId, StatusPacket};
 use armature_core::servo::Ticks;
 
 use crate::{Error, ReadMode, Stats};
@@ -100,6 +102,7 @@ impl<const N: usize> OpenRead<N> {
                     *g = true;
                 }
             }
+            #[cfg(feature = "fast-read")]
             ReadMode::Fast => pending.for_each(|(_, g)| *g = true),
         }
     }
@@ -114,6 +117,7 @@ impl<const N: usize> OpenRead<N> {
     ) -> bool {
         let taken = match self.mode {
             ReadMode::Sync => self.take_one(status.id, status.error, status.params, stats),
+            #[cfg(feature = "fast-read")]
             ReadMode::Fast => self.take_fast(status, stats),
         };
         if taken && self.complete() {
@@ -159,6 +163,7 @@ impl<const N: usize> OpenRead<N> {
         }
     }
 
+    #[cfg(feature = "fast-read")]
     /// A Fast Sync Read's one reply: a status from the broadcast ID with a block per servo
     /// that answered. Servos it leaves out will not answer any more (a servo that is absent
     /// or silent drops out of the chain), so they are missed at once.

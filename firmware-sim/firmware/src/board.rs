@@ -4,7 +4,8 @@
 //! It holds the reset entry and exception handlers, the CMSDK APB UART0 driver (polled
 //! transmit; receive by interrupt into a lock-free ring the application drains once a tick),
 //! the SysTick tick source (through cortex-m's safe API) with a microsecond clock on it,
-//! [`Uart0`], the two as the bus's byte port, a take-once cell for the mutable statics, the
+//! [`Uart0`] (UART0 as an `embedded-io` port) and [`SysClock`] (the clock `armature-bus`
+//! times its replies on), a take-once cell for the mutable statics, the
 //! stack high-water scan and the semihosting exit paths. Each `unsafe` block says why it is
 //! sound. Porting to a real Cortex-M4F board means replacing this module (and `memory.x`);
 //! the application in `main.rs` does not change.
@@ -151,7 +152,8 @@ fn uart0_rx_waiting() -> bool {
     RX_HEAD.load(Ordering::Acquire) != RX_TAIL.load(Ordering::Relaxed)
 }
 
-/// UART0 and SysTick as the bus's [`Port`](crate::bus::Port), with what went out.
+/// UART0 as an `embedded-io` port (`Read`, `ReadReady`, `Write`) for `armature-bus`, with
+/// what went out. It cannot fail (`Infallible`), so the bus's error paths for it fold away.
 pub struct Uart0 {
     tx_bytes: u64,
     tx_full_polls: u32,
@@ -159,7 +161,7 @@ pub struct Uart0 {
 }
 
 impl Uart0 {
-    /// Nothing sent yet; [`uart0_init`] must run before the first send.
+    /// Nothing sent yet; [`uart0_init`] must run before the first write.
     pub const fn new() -> Uart0 {
         Uart0 {
             tx_bytes: 0,
@@ -185,29 +187,59 @@ impl Uart0 {
     }
 }
 
-impl crate::bus::Port for Uart0 {
-    fn send(&mut self, bytes: &[u8]) {
+impl embedded_io::ErrorType for Uart0 {
+    type Error = core::convert::Infallible;
+}
+
+impl embedded_io::Write for Uart0 {
+    /// Takes every byte: the transmit loop polls the holding register per byte.
+    fn write(&mut self, bytes: &[u8]) -> Result<usize, Self::Error> {
         let w0 = systick_now();
         self.tx_full_polls = self.tx_full_polls.saturating_add(uart0_write(bytes));
         self.tx_bytes += bytes.len() as u64;
         let spent = systick_elapsed(w0, systick_now());
         self.tx_counts = self.tx_counts.wrapping_add(spent);
+        Ok(bytes.len())
     }
 
-    fn receive(&mut self, out: &mut [u8]) -> usize {
-        uart0_read(out)
+    /// Nothing to wait for under QEMU, whose UART hands each byte on as it is written; a
+    /// real part waits here for its shift register to empty, before a direction pin turns.
+    fn flush(&mut self) -> Result<(), Self::Error> {
+        Ok(())
     }
+}
 
-    fn ticks(&mut self) -> u32 {
-        ticks()
+impl embedded_io::ReadReady for Uart0 {
+    fn read_ready(&mut self) -> Result<bool, Self::Error> {
+        Ok(uart0_rx_waiting())
     }
+}
 
-    fn micros(&mut self) -> u32 {
+impl embedded_io::Read for Uart0 {
+    /// What the receive ring holds, sleeping between interrupts until it holds a byte (the
+    /// bus asks only when [`embedded_io::ReadReady`] said so, and never sleeps here).
+    fn read(&mut self, out: &mut [u8]) -> Result<usize, Self::Error> {
+        loop {
+            let n = uart0_read(out);
+            if n > 0 || out.is_empty() {
+                return Ok(n);
+            }
+            wait_for_rx_or_tick(ticks());
+        }
+    }
+}
+
+/// The microsecond clock `armature-bus` measures its timeouts on, from SysTick, asleep
+/// between interrupts while it waits.
+pub struct SysClock;
+
+impl armature_bus::Clock for SysClock {
+    fn now_us(&mut self) -> u32 {
         micros()
     }
 
-    fn wait(&mut self, tick: u32) {
-        wait_for_rx_or_tick(tick);
+    fn idle(&mut self) {
+        wait_for_rx_or_tick(ticks());
     }
 }
 
@@ -328,7 +360,9 @@ pub fn wait_for_rx_or_tick(last: u32) {
 
 /// Microseconds since the tick started, wrapping (after about 71 minutes): the tick count
 /// times the period plus what SysTick has counted of the current one. Only while the
-/// periodic tick runs ([`systick_start`]).
+/// periodic tick runs ([`systick_start`]). Not inlined: the bus reads it from several
+/// places, and one copy is smaller than one each.
+#[inline(never)]
 pub fn micros() -> u32 {
     const COUNTS_PER_US: u32 = SYSCLK_HZ / 1_000_000;
     loop {

@@ -5,10 +5,12 @@
 //! Write, encoded by core's Protocol 2.0 codec, on UART0. Every tenth tick a Sync Read of
 //! Present Position follows it, and whatever UART0 receives is parsed by core's receiver
 //! at the start of each tick; silence (QEMU's `-serial file:`) counts as timeouts and
-//! changes nothing else. All of it goes through core's `ServoBus` trait, which [`bus`]
-//! implements over UART0. Before the first tick, [`start_up`] asks the servos where they
-//! are, starts the step limiter there, sets the goals of those that answered to where they
-//! stand and only then switches their torque on.
+//! changes nothing else. All of it goes through core's `ServoBus` trait, which
+//! `armature-bus` implements over UART0 as an `embedded-io` port ([`board::Uart0`]).
+//! Before the first tick, [`app::start_up`] asks the servos where they are, starts the step
+//! limiter there, sets the goals of those that answered to where they stand and only then
+//! switches their torque on. Start-up and the tick ([`app`]) are board-neutral; this file
+//! is the QEMU measurement around them.
 //!
 //! After [`TICKS`] ticks it reports, over semihosting, what the host's tests and budget check
 //! read: frames and bytes sent, instructions per tick (from SysTick under QEMU's `-icount`,
@@ -23,16 +25,15 @@
 #![no_main]
 #![deny(unsafe_code)]
 
+mod app;
 mod board;
 mod bus;
 mod playback;
 mod reach;
 
-use armature_core::dynamixel::bus::ServoBus;
-use armature_core::servo::TickRange;
 use armature_fw_report::Report;
-use bus::{Bus, BusStats, Feedback};
-use playback::{Playback, PlaybackError, START_TICKS};
+use bus::{Bus, Feedback};
+use playback::Playback;
 
 /// The tick rate, in hertz of emulated (or real) time.
 const TICK_HZ: u32 = 100;
@@ -83,10 +84,10 @@ const fn parse_u32(s: &str) -> u32 {
 /// `.data` (not the stack).
 static PLAYBACK: board::TakeOnce<Playback> = board::TakeOnce::new(Playback::new());
 
-/// The bus: UART0 behind core's `ServoBus`, with its receiver, frame buffer, open read and
-/// counts.
-static BUS: board::TakeOnce<Bus<board::Uart0>> =
-    board::TakeOnce::new(Bus::new(board::Uart0::new()));
+/// The bus: UART0 behind core's `ServoBus` (`armature-bus`), with its receiver, frame
+/// buffer, open read and counts.
+static BUS: board::TakeOnce<Bus<board::Uart0, board::SysClock>> =
+    board::TakeOnce::new(Bus::new(board::Uart0::new(), board::SysClock));
 
 /// The reach image's two hierarchy states (targets are made in one, solves start from the
 /// other), in `.data` rather than on the stack. The default image never takes them, so the
@@ -164,37 +165,25 @@ impl CostStats {
     }
 }
 
-/// Why a tick failed.
-enum TickError {
-    Playback(PlaybackError),
-    Bus(bus::Error),
-}
-
-/// Playback errors by variant, not through core's `Display`: that prints every field of
-/// the clip, hierarchy and servo errors inside, ~1.6 KB of formatting for a path the
-/// compile-time rig never takes.
-impl core::fmt::Display for TickError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            TickError::Playback(e) => f.write_str(match e {
-                PlaybackError::Clip(_) => "playback: clip",
-                PlaybackError::State(_) => "playback: hierarchy update",
-                PlaybackError::Servo(_) => "playback: servo map",
-                PlaybackError::NotStarted => "playback: not started",
-                PlaybackError::StartOutsideRange { .. } => "playback: start outside position mode",
-                _ => "playback",
-            }),
-            TickError::Bus(e) => write!(f, "bus: {e}"),
-        }
+/// Ends the run on a start-up or tick error: the firmware's own frames always fit, and the
+/// compile-time rig always plays.
+fn on_error<T>(r: Result<T, impl Into<app::TickError>>) -> T {
+    match r {
+        Ok(v) => v,
+        Err(e) => board::fail(&e.into()),
     }
 }
 
-/// Ends the run on a bus error: the only ones the firmware's own frames can meet are an
-/// instruction that does not fit, which the constants rule out.
-fn on_bus<T>(r: Result<T, bus::Error>) -> T {
-    match r {
-        Ok(v) => v,
-        Err(e) => board::fail(&TickError::Bus(e)),
+/// The board's SysTick as the application's tick.
+struct SysTicker;
+
+impl app::Ticker for SysTicker {
+    fn wait_for_tick(&mut self, last: u32) -> u32 {
+        board::wait_for_tick(last)
+    }
+
+    fn ticks(&mut self) -> u32 {
+        board::ticks()
     }
 }
 
@@ -236,65 +225,6 @@ fn time_reach(calibration: &Calibration) -> ReachStats {
     stats
 }
 
-/// What start-up found.
-struct StartUp {
-    /// Servos whose present position came back, within one turn.
-    known: u32,
-    /// Of those, servos that acknowledged Torque Enable.
-    torque_on: u32,
-}
-
-/// Start-up, before the first animation tick: asks where the servos are (one Sync Read),
-/// waits for the replies or [`bus::STARTUP_TIMEOUT_TICKS`], and seeds the step limiter from
-/// the positions that came back within one turn ([`START_TICKS`], the centre, for the rest;
-/// a position outside it is a servo in another mode or a bad reading, and counts as
-/// unknown). Then, for the servos whose position is known only: one Sync Write of Goal
-/// Position = the position each reported, so that switching torque on moves nothing (a
-/// servo holds whatever goal it last had), and Torque Enable, one acknowledged write each.
-/// A servo whose position is unknown never gets torque: its goals go out with the others',
-/// and it stays limp. With nobody on the line (QEMU's file capture) nothing answers and
-/// nothing more goes out. Returns the tick count it ended on.
-fn start_up(
-    bus: &mut Bus<board::Uart0>,
-    feedback: &mut Feedback,
-    playback: &mut Playback,
-) -> (u32, StartUp) {
-    let mut seen = board::wait_for_tick(board::ticks());
-    bus.set_reply_timeout(bus::STARTUP_TIMEOUT_TICKS);
-    on_bus(feedback.request(bus, None));
-    // The bus closes the read by its timeout, so this ends; the bound says so to the reader.
-    for _ in 0..=bus::STARTUP_TIMEOUT_TICKS {
-        if on_bus(feedback.poll(bus)) {
-            break;
-        }
-        seen = board::wait_for_tick(seen);
-    }
-    on_bus(feedback.close(bus));
-    bus.set_reply_timeout(bus::REPLY_TIMEOUT_TICKS);
-
-    let known = feedback.known(START_TICKS, TickRange::POSITION_MODE);
-    playback.seed(known.start);
-    let mut torque_on = 0;
-    if !known.ids().is_empty() {
-        on_bus(bus.write_goals(known.ids(), known.positions()));
-        for &id in known.ids() {
-            // A servo that does not acknowledge stays limp: counted, and the stream goes on,
-            // as its goals are harmless to a servo without torque.
-            if bus.set_torque(id, true).is_ok() {
-                torque_on += 1;
-            }
-        }
-    }
-    // The exchanges may have taken ticks of their own: the first tick waits for the next.
-    (
-        board::ticks(),
-        StartUp {
-            known: u32::try_from(known.ids().len()).unwrap_or(u32::MAX),
-            torque_on,
-        },
-    )
-}
-
 /// The application: set up, run [`TICKS`] ticks, report, exit.
 fn run() -> ! {
     let Some(playback) = PLAYBACK.take() else {
@@ -317,7 +247,7 @@ fn run() -> ! {
     board::systick_start(&mut syst, TICK_HZ);
 
     let mut feedback = Feedback::new();
-    let (mut seen, startup) = start_up(bus, &mut feedback, playback);
+    let (mut seen, startup) = on_error(app::start_up(bus, &mut SysTicker, &mut feedback, playback));
 
     let mut compute = CostStats::default();
     let mut total = CostStats::default();
@@ -330,17 +260,7 @@ fn run() -> ! {
 
         let t0 = board::systick_now();
         let w0 = bus.port().tx_counts();
-        // Whatever came since the last tick: replies parsed, a read past its time closed.
-        on_bus(feedback.poll(bus));
-        let goals = match playback.next_frame() {
-            Ok(goals) => goals,
-            Err(e) => board::fail(&TickError::Playback(e)),
-        };
-        on_bus(bus.write_goals(&bus::IDS, goals));
-        if Bus::<board::Uart0>::read_due(tick) {
-            // After the Sync Write, so the replies report the tick's goals being taken up.
-            on_bus(feedback.request(bus, Some(playback.goals())));
-        }
+        on_error(app::tick(bus, &mut feedback, playback, tick));
         let t1 = board::systick_now();
         // The UART writes are timed apart, so the compute figure is the tick without them.
         let writing = bus.port().tx_counts().wrapping_sub(w0);
@@ -358,7 +278,7 @@ fn run() -> ! {
     let c = &calibration;
     // Whether the shaper ever clamped a goal to a limit, cut a step, or held on NaN.
     let flags = playback.flags();
-    let b: BusStats = bus.stats();
+    let b = bus.stats();
     let report = Report {
         tick_hz: TICK_HZ,
         ticks: TICKS,
@@ -388,7 +308,7 @@ fn run() -> ! {
         status_replies: b.status_replies,
         status_errors: b.status_errors,
         tracking_error_max_ticks: feedback.tracking_error_max(),
-        reply_latency_max_ticks: b.reply_latency_max_ticks,
+        reply_latency_max_us: b.reply_latency_max_us,
         rx_bytes: b.rx_bytes,
         rx_dropped: board::uart0_rx_dropped(),
         rx_frame_errors: b.rx_frame_errors,

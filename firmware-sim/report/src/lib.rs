@@ -366,9 +366,10 @@ report! {
     /// The largest |goal - present position| over every good reply, Dynamixel ticks, the
     /// goal being the one sent in the request's tick.
     tracking_error_max_ticks: u32,
-    /// The most ticks a complete read took, from the tick it went out to the tick its last
-    /// reply was parsed.
-    reply_latency_max_ticks: u32,
+    /// The longest a complete read took, microseconds, from its request to the poll that
+    /// parsed its last reply (the tick loop polls at the start of each tick, so a reply
+    /// that crosses the wire shows there about a tick, 10,000 µs, after its request).
+    reply_latency_max_us: u32,
     /// Bytes UART0 received.
     rx_bytes: u32,
     /// Bytes lost because the receive ring was full.

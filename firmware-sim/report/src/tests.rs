@@ -39,7 +39,7 @@ fn sample() -> Report {
         status_replies: 15,
         status_errors: 4,
         tracking_error_max_ticks: 248,
-        reply_latency_max_ticks: 1,
+        reply_latency_max_us: 1,
         rx_bytes: 225,
         rx_dropped: 6,
         rx_frame_errors: 7,

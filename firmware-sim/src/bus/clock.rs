@@ -10,6 +10,13 @@ pub trait Clock: Send + Sync {
     /// Time since the clock's epoch.
     fn now(&self) -> Duration;
 
+    /// A clock that moves only when told moves on by `by`; the default, for a clock that
+    /// moves by itself, does nothing. A client's busy loop nudges it at each look, as the
+    /// look itself would take time.
+    fn nudge(&self, by: Duration) {
+        let _ = by;
+    }
+
     /// Returns once the clock reads `t` or later, as far as the clock can tell: the default
     /// sleeps the difference in real time once (a clock of another kind may still read
     /// earlier after it).
@@ -64,6 +71,10 @@ impl ManualClock {
 impl Clock for ManualClock {
     fn now(&self) -> Duration {
         Duration::from_nanos(self.0.load(Ordering::SeqCst))
+    }
+
+    fn nudge(&self, by: Duration) {
+        self.advance(by);
     }
 
     /// Jumps to `t` (never back): waiting on a manual clock takes no time.

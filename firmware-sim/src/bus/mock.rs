@@ -27,6 +27,10 @@ use super::Clock;
 /// any reply timeout, so waits end within this of their deadline.
 pub const IDLE_STEP: Duration = Duration::from_micros(100);
 
+/// What one look at a manual clock costs ([`MockClock`]'s `now_us`), so a busy wait on it
+/// ends: a microsecond, a few hundred instructions of a microcontroller's loop.
+pub const LOOK: Duration = Duration::from_micros(1);
+
 /// Bytes of what the client wrote kept for [`MockPort::take_written`]; older ones go.
 const WRITTEN_KEPT: usize = 1 << 20;
 
@@ -345,7 +349,9 @@ impl MockClock {
 }
 
 impl armature_bus::Clock for MockClock {
+    /// Each look moves a manual clock on by [`LOOK`]: a busy wait on it then ends.
     fn now_us(&mut self) -> u32 {
+        self.clock.nudge(LOOK);
         // Wrapping, as the trait asks: only differences are used.
         self.clock.now().as_micros() as u32
     }
