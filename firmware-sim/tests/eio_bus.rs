@@ -1,0 +1,394 @@
+//! `armature-bus` against the virtual servos through the in-memory mock port, with no pty:
+//! ping, Sync Write, Sync Read and Fast Sync Read, every fault kind the simulator injects,
+//! the async variant under `embassy-futures`' `block_on`, and its frames byte for byte
+//! core's codec's. Then the firmware's own start-up and tick (`firmware/src/app.rs`,
+//! board-neutral) run over the mock port and are checked as the QEMU test checks the
+//! image: the stream decoded by the tests' own decoder, the goals against host core's.
+//!
+//! Every expected position comes from the simulator's own state (`VirtualBus::read_item`,
+//! set beforehand), not from the bus under test.
+
+mod support;
+
+#[path = "../firmware/src/app.rs"]
+#[allow(dead_code)]
+mod app;
+#[path = "../firmware/src/bus/mod.rs"]
+#[allow(dead_code)]
+mod bus;
+#[path = "../firmware/src/playback.rs"]
+#[allow(dead_code)]
+mod playback;
+
+use std::time::Duration;
+
+use app::Ticker;
+
+use armature_bus::{AsyncBus, Bus, Error, NoPin, ReadMode, Stats};
+use armature_core::dynamixel::bus::{BusError, BusErrorKind, Micros, ReadFault, Reading, ServoBus};
+use armature_core::dynamixel::control_table::{GOAL_POSITION, PRESENT_POSITION, XM430_W350};
+use armature_core::dynamixel::{self as dxl, ServoId};
+use armature_core::servo::Ticks;
+use armature_sim::{parse_faults, BusConfig, MockClock, MockPort, VirtualBus};
+use embassy_futures::block_on;
+
+const IDS: [u8; 5] = [11, 12, 13, 14, 15];
+
+type TestBus = Bus<MockPort, MockClock, NoPin, 5>;
+
+fn id(n: u8) -> ServoId {
+    ServoId::new(n).unwrap()
+}
+
+fn ids() -> [ServoId; 5] {
+    IDS.map(id)
+}
+
+/// Five XM430-W350 in memory with `faults`, each servo moved to 1000 + 100 * its index.
+fn servos(faults: &str) -> (VirtualBus, TestBus) {
+    let mut config = BusConfig::new(&IDS, &XM430_W350).unwrap();
+    if !faults.is_empty() {
+        config.faults = parse_faults(faults).unwrap();
+    }
+    let (sim, port) = VirtualBus::in_memory(config).unwrap();
+    for (i, &n) in IDS.iter().enumerate() {
+        assert!(sim.set_present_position(id(n), Ticks(1000 + 100 * i as i32)));
+    }
+    let clock = port.clock();
+    (sim, Bus::new(port, clock))
+}
+
+/// Where the simulator says servo `n` stands.
+fn present(sim: &VirtualBus, n: u8) -> Ticks {
+    Ticks(sim.read_item(id(n), PRESENT_POSITION).unwrap() as i32)
+}
+
+/// Every servo's reading of one read, waited on for up to 20 ms.
+fn read_all(bus: &mut TestBus) -> [Reading; 5] {
+    bus.request_present(&ids()).unwrap();
+    let mut readings = [Reading::Pending; 5];
+    assert!(bus.poll_present(&mut readings, Micros(20_000)).unwrap());
+    readings
+}
+
+fn positions(sim: &VirtualBus) -> [Reading; 5] {
+    IDS.map(|n| Reading::Position(present(sim, n)))
+}
+
+#[test]
+fn ping_answers_with_the_model_and_an_absent_servo_times_out() {
+    let (_sim, mut bus) = servos("");
+    let reply = bus.ping(id(13)).unwrap();
+    assert_eq!(reply.model, XM430_W350.number);
+    let e = bus.ping(id(20)).unwrap_err();
+    assert_eq!((e.kind(), e.servo()), (BusErrorKind::Timeout, Some(id(20))));
+    // The broadcast ID names no one servo: refused before anything goes out.
+    bus.port_mut().take_written();
+    assert_eq!(bus.ping(ServoId::BROADCAST), Err(Error::Unsendable));
+    assert!(bus.port_mut().take_written().is_empty());
+}
+
+#[test]
+fn sync_write_sets_every_goal_and_its_frame_is_cores() {
+    let (sim, mut bus) = servos("");
+    let goals = [2000, 2100, 2200, 2300, 2400].map(Ticks);
+    bus.port_mut().take_written();
+    bus.write_goals(&ids(), &goals).unwrap();
+    for (n, g) in IDS.iter().zip(goals) {
+        assert_eq!(sim.goal_positions(id(*n)), [g.0]);
+        assert_eq!(sim.read_item(id(*n), GOAL_POSITION), Some(i64::from(g.0)));
+    }
+    let mut want = [0u8; 64];
+    let len = dxl::sync_write_goal_positions(&mut want, ids().into_iter().zip(goals)).unwrap();
+    assert_eq!(bus.port_mut().take_written(), want[..len]);
+}
+
+#[test]
+fn sync_read_returns_where_each_servo_stands() {
+    let (sim, mut bus) = servos("");
+    bus.port_mut().take_written();
+    assert_eq!(read_all(&mut bus), positions(&sim));
+    let mut want = [0u8; 32];
+    let len = dxl::sync_read(&mut want, PRESENT_POSITION, 4, &ids()).unwrap();
+    assert_eq!(bus.port_mut().take_written(), want[..len]);
+    let s = bus.stats();
+    assert_eq!(
+        (s.reads_complete, s.status_replies, s.rx_frame_errors),
+        (1, 5, 0)
+    );
+    // Five replies of 15 bytes: 11 of frame, 4 of position.
+    assert_eq!(s.rx_bytes, 5 * 15);
+}
+
+#[test]
+fn fast_sync_read_returns_the_same_in_one_frame() {
+    let (sim, mut bus) = servos("");
+    bus.set_read_mode(ReadMode::Fast);
+    bus.port_mut().take_written();
+    assert_eq!(read_all(&mut bus), positions(&sim));
+    let mut want = [0u8; 32];
+    let len = dxl::fast_sync_read(&mut want, PRESENT_POSITION, 4, &ids()).unwrap();
+    assert_eq!(bus.port_mut().take_written(), want[..len]);
+    let s = bus.stats();
+    assert_eq!((s.reads_complete, s.status_replies), (1, 5));
+    // One frame: 10 bytes of header, ID, length, instruction and CRC, the first servo's
+    // error, ID and data (6), then 8 for each further servo (its CRC, error, ID, data).
+    assert_eq!(s.rx_bytes, 10 + 6 + 4 * 8);
+}
+
+/// One read with `fault` on servo 13, the readings and the bus's counts.
+fn read_with(fault: &str, mode: ReadMode) -> ([Reading; 5], [Reading; 5], Stats) {
+    let (sim, mut bus) = servos(fault);
+    bus.set_read_mode(mode);
+    let want = positions(&sim);
+    (read_all(&mut bus), want, bus.stats())
+}
+
+/// Asserts that the readings of the servos at `hit` are `fault_reading` and the others'
+/// are their positions.
+fn check(
+    got: &[Reading; 5],
+    want: &[Reading; 5],
+    hit: &[usize],
+    fault_reading: Reading,
+    what: &str,
+) {
+    for i in 0..5 {
+        let expected = if hit.contains(&i) {
+            fault_reading
+        } else {
+            want[i]
+        };
+        assert_eq!(got[i], expected, "{what}: servo {}", IDS[i]);
+    }
+}
+
+#[test]
+fn every_fault_kind_shows_as_the_trait_says() {
+    for mode in [ReadMode::Sync, ReadMode::Fast] {
+        // A response fault strikes a reply. In a Sync Read servo 13's own; a Fast Sync
+        // Read's one frame is made by the first servo (11), and carries every answer.
+        let (target, hit): (u8, &[usize]) = match mode {
+            ReadMode::Sync => (13, &[2]),
+            _ => (11, &[0, 1, 2, 3, 4]),
+        };
+        let hit_from: Vec<usize> = (hit[0]..5).collect();
+        let at = |what: &str| format!("{mode:?} {what}@{target}");
+        let timeout = Reading::Missed(ReadFault::Timeout);
+        let corrupt = Reading::Missed(ReadFault::Corrupt);
+        for (fault, reading) in [
+            ("drop", timeout),
+            // Past the 10 ms reply timeout: too late, and not taken for the next read's.
+            ("delay:ms=15", timeout),
+            ("corrupt", corrupt),
+            ("truncate:n=1", corrupt),
+        ] {
+            let (kind, opts) = fault.split_once(':').map_or((fault, ""), |(k, o)| (k, o));
+            let spec = if opts.is_empty() {
+                format!("{kind}@{target}")
+            } else {
+                format!("{kind}@{target}:{opts}")
+            };
+            let (got, want, s) = read_with(&spec, mode);
+            // A cut that kept less than a header is no frame: silence, not corruption.
+            let reading = if kind == "truncate" && s.rx_frame_errors == 0 {
+                timeout
+            } else {
+                reading
+            };
+            // A late reply holds up the ones queued behind it on the wire.
+            let hit = if kind == "delay" { &hit_from[..] } else { hit };
+            check(&got, &want, hit, reading, &at(fault));
+            assert_eq!(s.reply_timeouts, 1, "{}", at(fault));
+        }
+        // Junk before the reply is skipped; a short delay is waited for.
+        for fault in ["junk", "delay:ms=2"] {
+            let (kind, opts) = fault.split_once(':').unwrap_or((fault, ""));
+            let spec = format!(
+                "{kind}@{target}{}{opts}",
+                if opts.is_empty() { "" } else { ":" }
+            );
+            let (got, want, s) = read_with(&spec, mode);
+            assert_eq!(got, want, "{}", at(fault));
+            assert_eq!(s.reads_complete, 1, "{}", at(fault));
+        }
+        // Garble strikes every way in turn (a flipped bit, a cut, junk); over a dozen reads
+        // each struck reading is its position, corrupt, or (a cut shorter than a header)
+        // silent, never a wrong position, and the other servos' never suffer.
+        let (sim, mut bus) = servos(&format!("garble@{target}"));
+        bus.set_read_mode(mode);
+        let want = positions(&sim);
+        let mut garbled = 0;
+        for round in 0..12 {
+            let got = read_all(&mut bus);
+            for i in 0..5 {
+                match got[i] {
+                    r if r == want[i] => {}
+                    Reading::Missed(ReadFault::Corrupt | ReadFault::Timeout)
+                        if hit.contains(&i) =>
+                    {
+                        garbled += 1;
+                    }
+                    r => panic!("{} round {round}: servo {}: {r:?}", at("garble"), IDS[i]),
+                }
+            }
+        }
+        assert!(garbled > 0, "{}: never struck", at("garble"));
+        // Silent: servo 13 leaves the bus. The others answer, in a Fast Sync Read too (13
+        // drops out of the chain).
+        let (got, want, _) = read_with("silent@13", mode);
+        check(&got, &want, &[2], timeout, &format!("{mode:?} silent@13"));
+        // A hardware error: the alert bit, so no position, and a ping says so; a read's
+        // data stays valid with it (core's contract).
+        let (sim, mut bus) = servos("overheating@13");
+        bus.set_read_mode(mode);
+        let got = read_all(&mut bus);
+        let Reading::Missed(ReadFault::Status(e)) = got[2] else {
+            panic!("{mode:?} overheating@13: {got:?}");
+        };
+        assert!(e.alert());
+        check(
+            &got,
+            &positions(&sim),
+            &[2],
+            got[2],
+            &format!("{mode:?} overheating@13"),
+        );
+        assert_eq!(bus.ping(id(13)).unwrap_err().kind(), BusErrorKind::Status);
+        assert_eq!(bus.present_position(id(13)).unwrap(), present(&sim, 13));
+    }
+}
+
+#[test]
+fn a_half_duplex_echo_is_counted_not_taken() {
+    let (sim, port) = VirtualBus::in_memory(BusConfig::new(&IDS, &XM430_W350).unwrap()).unwrap();
+    let port = port.with_echo(true);
+    let clock = port.clock();
+    let mut bus: TestBus = Bus::new(port, clock);
+    assert_eq!(read_all(&mut bus), positions(&sim));
+    assert_eq!(bus.stats().rx_unexpected, 1);
+}
+
+#[test]
+fn the_async_bus_does_the_same_with_the_same_frames() {
+    let (sim_a, port_a) =
+        VirtualBus::in_memory(BusConfig::new(&IDS, &XM430_W350).unwrap()).unwrap();
+    let (_sim_b, port_b) =
+        VirtualBus::in_memory(BusConfig::new(&IDS, &XM430_W350).unwrap()).unwrap();
+    let (clock_a, delay) = (port_a.clock(), port_a.clock());
+    let clock_b = port_b.clock();
+    let mut a: AsyncBus<MockPort, MockClock, MockClock, NoPin, 5> =
+        AsyncBus::new(port_a, clock_a, delay);
+    let mut b: TestBus = Bus::new(port_b, clock_b);
+    let goals = [1500, 1600, 1700, 1800, 1900].map(Ticks);
+    block_on(async {
+        assert_eq!(a.ping(id(12)).await.unwrap().model, XM430_W350.number);
+        a.write_goals(&ids(), &goals).await.unwrap();
+        a.set_torque(id(11), true).await.unwrap();
+        a.request_present(&ids()).await.unwrap();
+        let mut readings = [Reading::Pending; 5];
+        assert!(a.poll_present(&mut readings, Micros(20_000)).await.unwrap());
+        assert_eq!(readings, positions(&sim_a));
+        // A silent servo: the delay ends the wait, and the exchange times out.
+        let e = a.ping(id(30)).await.unwrap_err();
+        assert_eq!(e, Error::Timeout(id(30)));
+    });
+    b.ping(id(12)).unwrap();
+    b.write_goals(&ids(), &goals).unwrap();
+    b.set_torque(id(11), true).unwrap();
+    b.request_present(&ids()).unwrap();
+    let mut readings = [Reading::Pending; 5];
+    assert!(b.poll_present(&mut readings, Micros(20_000)).unwrap());
+    let _ = b.ping(id(30));
+    assert_eq!(sim_a.goal_positions(id(14)), [1800]);
+    let (mut pa, ..) = a.release();
+    let (mut pb, ..) = b.release();
+    let (wa, wb) = (pa.take_written(), pb.take_written());
+    assert!(!wa.is_empty());
+    assert_eq!(wa, wb, "the async bus's frames are the blocking bus's");
+}
+
+#[test]
+fn a_port_that_fails_is_an_error_not_a_panic() {
+    // One end of a pair, its other end gone: every operation says the port is gone.
+    let (port, other) = armature_sim::mock::pair();
+    drop(other);
+    let clock = port.clock();
+    let mut bus: TestBus = Bus::new(port, clock);
+    let e = bus.write_goals(&ids(), &[Ticks::CENTER; 5]).unwrap_err();
+    assert_eq!(e.kind(), BusErrorKind::PortGone);
+    assert!(bus.request_present(&ids()).is_err());
+    let mut readings = [Reading::Pending; 5];
+    assert_eq!(
+        bus.poll_present(&mut readings, Micros::ZERO)
+            .unwrap_err()
+            .kind(),
+        BusErrorKind::PortGone
+    );
+}
+
+/// SysTick for the application: each wait is one 10 ms period on the mock's clock.
+struct MockTicker(MockClock, u32);
+
+impl app::Ticker for MockTicker {
+    fn wait_for_tick(&mut self, last: u32) -> u32 {
+        self.0.advance(Duration::from_millis(10));
+        self.1 = last.wrapping_add(1);
+        self.1
+    }
+
+    fn ticks(&mut self) -> u32 {
+        self.1
+    }
+}
+
+#[test]
+fn the_firmwares_start_up_and_ticks_drive_the_virtual_servos() {
+    const TICKS: u32 = 300;
+    let (sim, port) = VirtualBus::in_memory(BusConfig::new(&IDS, &XM430_W350).unwrap()).unwrap();
+    // Powered up off-centre, servo 11 far enough out for the step limit to show.
+    let start = [2300, 2048, 1990, 2100, 2048].map(Ticks);
+    for (n, t) in IDS.iter().zip(start) {
+        sim.set_present_position(id(*n), t);
+    }
+    let clock = port.clock();
+    let mut ticker = MockTicker(clock.clone(), 0);
+    let mut bus: bus::Bus<MockPort, MockClock> = Bus::new(port, clock);
+    let mut feedback = bus::Feedback::new();
+    let mut playback = playback::Playback::new();
+    let (_, startup) = app::start_up(&mut bus, &mut ticker, &mut feedback, &mut playback)
+        .unwrap_or_else(|e| panic!("start-up: {e}"));
+    assert_eq!((startup.known, startup.torque_on), (5, 5));
+    for tick in 0..TICKS {
+        ticker.wait_for_tick(tick);
+        if let Err(e) = app::tick(&mut bus, &mut feedback, &mut playback, tick) {
+            panic!("tick {tick}: {e}");
+        }
+    }
+
+    // The stream, decoded by the tests' own decoder, as the QEMU test reads UART0.
+    let bytes = bus.port_mut().take_written();
+    let packets = support::decode_stream(&bytes).expect("the stream decodes");
+    let stream = support::split_stream(packets).expect("the stream has the firmware's shape");
+    let expected: Vec<(u8, i32)> = IDS.iter().zip(start).map(|(n, t)| (*n, t.0)).collect();
+    assert_eq!(
+        stream.hold, expected,
+        "the hold frame holds where they stood"
+    );
+    assert_eq!(stream.torque_on, IDS);
+    assert_eq!(stream.writes.len(), TICKS as usize);
+    let host = support::expected_goal_ticks_from(TICKS, start);
+    for (tick, (w, want)) in stream.writes.iter().zip(&host.frames).enumerate() {
+        assert_eq!(&support::goals_of(w), want, "tick {tick}");
+    }
+    // The servos took every goal: the hold frame's, then one a tick.
+    let goals = sim.goal_positions(id(11));
+    assert_eq!(goals.len(), 1 + TICKS as usize);
+    assert_eq!(goals[0], 2300);
+    // Feedback came back: every read answered (the servos answer at once on the mock).
+    let s = bus.stats();
+    assert_eq!(s.sync_reads, support::sync_reads_in(TICKS));
+    assert_eq!(s.reads_complete, s.sync_reads);
+    assert_eq!((s.rx_frame_errors, s.rx_unexpected), (0, 0));
+    assert!(feedback.present().iter().all(Option::is_some));
+}
