@@ -120,3 +120,8 @@ pub mod rigs;
 pub mod scene;
 pub mod servo;
 pub mod state;
+
+/// The README's firmware example, compiled as a doc test so that it cannot rot.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
