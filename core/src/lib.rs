@@ -15,6 +15,9 @@
 //!   blend when; [`scene`]: the lab's three states of one pose pool;
 //! - [`servo`]: joint angle to goal ticks and back, joint limits, the goal shaper (limits,
 //!   then at most `max_step_ticks` a frame);
+//! - [`capture`]: present ticks back to joint angles and into a key pose (deltas from the
+//!   base pose), for teaching by hand; [`reduce`]: a sampled motion down to the keyframes
+//!   lerp playback needs to stay within a tolerance of it, for recording;
 //! - [`playback`]: the one pipeline from a clip to a goal frame (clip controller ->
 //!   hierarchy state -> servo angles -> shaped goals), with the safety rules inside it,
 //!   used alike by the host's `play`, its viewer and the firmware;
@@ -98,6 +101,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod capture;
 pub mod clip;
 pub mod dynamixel;
 pub mod hierarchy;
@@ -106,6 +110,7 @@ pub mod math;
 pub mod playback;
 pub mod pool;
 pub mod pose;
+pub mod reduce;
 pub mod rigs;
 pub mod scene;
 pub mod servo;
