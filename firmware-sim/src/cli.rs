@@ -9,7 +9,7 @@
 use armature_core::dynamixel::control_table::{Model, MODELS};
 use armature_core::dynamixel::ServoId;
 
-use crate::bus::{BusConfig, ServoConfig};
+use crate::bus::{parse_hand_file, BusConfig, ServoConfig};
 use crate::fault::parse_faults;
 use crate::SimError;
 
@@ -57,6 +57,11 @@ pub struct SimArgs {
     /// Delay responses by Return Delay Time plus their wire time at --baud.
     #[arg(long)]
     pub wire_timing: bool,
+
+    /// A hand that moves servos whose torque is off along paths: a CSV file of rows
+    /// `time_s,ID,ID,...` then times and ticks (see firmware-sim/README.md).
+    #[arg(long, value_name = "FILE")]
+    pub hand: Option<std::path::PathBuf>,
 }
 
 /// A whole number as typed, with a sign and any number of digits (saturating at the ends of
@@ -151,12 +156,24 @@ impl SimArgs {
         for list in &self.faults {
             faults.extend(parse_faults(list)?);
         }
+        let hands = match &self.hand {
+            None => Vec::new(),
+            Some(path) => {
+                let shown = path.display().to_string();
+                let text = std::fs::read_to_string(path).map_err(|source| SimError::HandFile {
+                    path: shown.clone(),
+                    source,
+                })?;
+                parse_hand_file(&text, &shown)?
+            }
+        };
         let config = BusConfig {
             servos,
             baud: self.baud,
             wire_timing: self.wire_timing,
             faults,
             seed: self.seed,
+            hands,
         };
         config.validate()?;
         Ok(config)

@@ -43,6 +43,17 @@ pub enum SimError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A hand path or hand file that does not make sense, or names a servo not on the bus.
+    #[error("{0}")]
+    Hand(String),
+    /// A hand file that could not be read.
+    #[error("--hand {path}: cannot read it: {source}")]
+    HandFile {
+        /// The file.
+        path: String,
+        /// What the system said.
+        source: std::io::Error,
+    },
     /// The pseudo-terminal could not be made.
     #[error("cannot create a pseudo-terminal: {0}")]
     Pty(#[from] serialport::Error),

@@ -33,8 +33,8 @@ pub mod fault;
 pub mod servo;
 
 pub use bus::{
-    BusConfig, Clock, FaultEvent, LoggedInstruction, ManualClock, ServoConfig, SystemClock,
-    VirtualBus,
+    parse_hand_file, BusConfig, Clock, FaultEvent, HandPath, LoggedInstruction, ManualClock,
+    ServoConfig, SystemClock, VirtualBus,
 };
 pub use cli::SimArgs;
 pub use error::SimError;

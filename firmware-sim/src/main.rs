@@ -25,6 +25,7 @@ const AFTER_HELP: &str = concat!(
     "  armature-sim --ids 11,12,13,14,15 --baud 1000000 --wire-timing\n",
     "  armature-sim --ids 1,2 --model XL430-W250 --servo 3:XL330-M288\n",
     "  armature-sim --ids 1,2 --faults drop@2:p=0.1,overheating@1:after=20 --seed 7\n",
+    "  armature-sim --ids 11,12,13,14,15 --hand wave.csv   # move servos whose torque is off\n",
 );
 
 /// Like `eprintln!`, without its panic when stderr is closed.
@@ -71,6 +72,12 @@ fn main() -> ExitCode {
     drop(out);
     for s in &config.servos {
         note!("armature-sim: servo {} ({})", s.id, s.model.name);
+    }
+    for h in &config.hands {
+        note!(
+            "armature-sim: a hand moves servo {} while its torque is off",
+            h.id()
+        );
     }
     note!(
         "armature-sim: {} bps, wire timing {}, {} fault(s), serving until interrupted",

@@ -1,10 +1,11 @@
 //! What a virtual bus simulates, as the caller gives it: the servos (ID and model), the baud
-//! rate, wire timing, the faults and their seed, and the checks that a configuration can be
-//! built. It is plain data: nothing here starts a thread, opens a pty or reads a clock.
+//! rate, wire timing, the faults and their seed, the hand's paths, and the checks that a
+//! configuration can be built. It is plain data: nothing here starts a thread, opens a pty or reads a clock.
 
 use armature_core::dynamixel::control_table::{baud_code, Model, XM430_W350};
 use armature_core::dynamixel::{self as dxl, ServoId};
 
+use super::hand::HandPath;
 use crate::fault::{Fault, FaultTarget};
 use crate::SimError;
 
@@ -30,6 +31,8 @@ pub struct BusConfig {
     pub faults: Vec<Fault>,
     /// Seed for the faults' random choices.
     pub seed: u64,
+    /// Paths the hand moves servos along while their torque is off (at most one a servo).
+    pub hands: Vec<HandPath>,
 }
 
 impl Default for BusConfig {
@@ -44,6 +47,7 @@ impl Default for BusConfig {
             wire_timing: false,
             faults: Vec::new(),
             seed: 0,
+            hands: Vec::new(),
         }
     }
 }
@@ -90,6 +94,13 @@ impl BusConfig {
         self
     }
 
+    /// Adds a hand path (replacing any the servo had).
+    pub fn with_hand(mut self, path: HandPath) -> BusConfig {
+        self.hands.retain(|h| h.id() != path.id());
+        self.hands.push(path);
+        self
+    }
+
     /// Sets the fault seed.
     pub fn with_seed(mut self, seed: u64) -> BusConfig {
         self.seed = seed;
@@ -97,7 +108,8 @@ impl BusConfig {
     }
 
     /// Checks that the bus can be built: at least one servo, IDs valid and distinct, a baud
-    /// rate every model supports, faults aimed at servos that exist.
+    /// rate every model supports, faults and hand paths aimed at servos that exist, one hand
+    /// path a servo.
     pub fn validate(&self) -> Result<(), SimError> {
         self.checked_baud_code().map(|_| ())
     }
@@ -141,6 +153,25 @@ impl BusConfig {
                         reason: format!("there is no servo {id} on the bus"),
                     });
                 }
+            }
+        }
+        for (i, h) in self.hands.iter().enumerate() {
+            if !self.servos.iter().any(|s| s.id == h.id()) {
+                return Err(SimError::Hand(format!(
+                    "the hand moves servo {}, but there is no servo {} on the bus",
+                    h.id(),
+                    h.id()
+                )));
+            }
+            if self
+                .hands
+                .get(..i)
+                .is_some_and(|b| b.iter().any(|o| o.id() == h.id()))
+            {
+                return Err(SimError::Hand(format!(
+                    "servo {} has two hand paths",
+                    h.id()
+                )));
             }
         }
         code.ok_or(SimError::UnsupportedBaud {

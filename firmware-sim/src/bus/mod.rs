@@ -9,7 +9,8 @@
 //!
 //! This module is the API ([`VirtualBus`]) and what it shares with the thread. The
 //! configuration is in `config`, the clocks in `clock`, the records kept in `log`, the
-//! thread in `server` and the faults it applies in `faults`; their public items are
+//! thread in `server`, the faults it applies in `faults` and the hand that turns shafts
+//! whose torque is off in `hand`; their public items are
 //! re-exported here, so `bus::BusConfig` and the rest keep their paths.
 //!
 //! [`Receiver`]: armature_core::dynamixel::Receiver
@@ -17,11 +18,13 @@
 mod clock;
 mod config;
 mod faults;
+mod hand;
 mod log;
 mod server;
 
 pub use clock::{Clock, ManualClock, SystemClock};
 pub use config::{BusConfig, ServoConfig};
+pub use hand::{parse_hand_file, HandPath, MAX_TIME_S as MAX_HAND_TIME_S};
 pub use log::{FaultEvent, LoggedInstruction, HISTORY};
 
 use std::collections::VecDeque;
@@ -50,6 +53,21 @@ struct Shared {
     goals: Vec<History<i32>>,
     log: History<LoggedInstruction>,
     faults: History<FaultEvent>,
+    /// The hand's path for each servo (config order), if it has one.
+    hands: Vec<Option<HandPath>>,
+}
+
+impl Shared {
+    /// Puts every shaft the hand holds where its path says at `now` (torque off only):
+    /// done before any instruction is carried out and before any look from the API, so
+    /// what a client reads is the hand's position at that moment.
+    fn apply_hands(&mut self, now: Micros) {
+        for (servo, hand) in self.servos.iter_mut().zip(&self.hands) {
+            if let Some(path) = hand {
+                path.apply(servo, now);
+            }
+        }
+    }
 }
 
 /// Virtual servos on a pseudo-terminal, served until [`VirtualBus::stop`] or drop.
@@ -99,8 +117,14 @@ impl VirtualBus {
             .collect();
         let (master, slave) = TTYPort::pair()?;
         let path = PathBuf::from(slave.name().ok_or(SimError::NoPtyPath)?);
+        let hands = config
+            .servos
+            .iter()
+            .map(|s| config.hands.iter().find(|h| h.id() == s.id).cloned())
+            .collect();
         let shared = Arc::new(Mutex::new(Shared {
             goals: (0..servos.len()).map(|_| History::new()).collect(),
+            hands,
             servos,
             log: History::new(),
             faults: History::new(),
@@ -151,6 +175,7 @@ impl VirtualBus {
 
     fn with_servo<T>(&self, id: ServoId, f: impl FnOnce(&mut Servo, usize) -> T) -> Option<T> {
         let mut shared = lock(&self.shared);
+        shared.apply_hands(self.now());
         let index = shared.servos.iter().position(|s| s.id() == id)?;
         shared.servos.get_mut(index).map(|s| f(s, index))
     }
@@ -196,6 +221,42 @@ impl VirtualBus {
         let now = self.now();
         self.with_servo(id, |s, _| s.set_present_position(now, position))
             .is_some()
+    }
+
+    /// A hand on servo `id`'s horn puts its shaft where Present Position reads `position`,
+    /// if its torque is off (false otherwise: with torque on the servo holds its goal, and
+    /// false for no such servo). When it moves the shaft, the servo's hand path, if it had
+    /// one, is dropped: the shaft stays where this hand left it.
+    pub fn hand(&self, id: ServoId, position: Ticks) -> bool {
+        let now = self.now();
+        let mut shared = lock(&self.shared);
+        let Some(index) = shared.servos.iter().position(|s| s.id() == id) else {
+            return false;
+        };
+        let moved = shared
+            .servos
+            .get_mut(index)
+            .is_some_and(|s| s.hand(now, position));
+        if moved {
+            if let Some(h) = shared.hands.get_mut(index) {
+                *h = None;
+            }
+        }
+        moved
+    }
+
+    /// Gives the hand a path for its servo (replacing any it had), from now on. Its clock
+    /// starts the next time a client writes Torque Enable 0 (or ran from the last such
+    /// write, if one came already). False when there is no such servo.
+    pub fn set_hand_path(&self, path: HandPath) -> bool {
+        let mut shared = lock(&self.shared);
+        let Some(index) = shared.servos.iter().position(|s| s.id() == path.id()) else {
+            return false;
+        };
+        if let Some(h) = shared.hands.get_mut(index) {
+            *h = Some(path);
+        }
+        true
     }
 
     /// Stops serving; the pty's path disappears. Also done on drop.

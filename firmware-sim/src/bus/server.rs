@@ -253,6 +253,7 @@ impl Server {
         {
             let mut guard = lock(&self.shared);
             let shared = &mut *guard;
+            shared.apply_hands(now);
             shared.log.push(LoggedInstruction {
                 at: Duration::from_micros(now.0),
                 instruction,

@@ -27,6 +27,10 @@
 //! - Bus Watchdog (98) counts from the last instruction that concerns the servo; when it
 //!   expires with torque on, the servo holds where it was at that moment, the item reads -1
 //!   (255) and goal writes get a Data Range Error until 0 is written (the e-Manual's example).
+//! - A hand on the horn ([`Servo::hand`]) turns the shaft only while torque is off; with
+//!   torque on the servo holds its goal against it (a real one at stall torque outpulls a
+//!   gentle hand). The servo remembers when a client last wrote Torque Enable 0
+//!   ([`Servo::released_at`]), the moment a hand that was waiting can take the arm.
 
 //!
 //! This module holds the servo's state and the instructions that act on it. The image's
@@ -99,6 +103,8 @@ pub struct Servo {
     booted_at: Micros,
     /// The last instruction that concerned the servo, for Bus Watchdog.
     last_heard: Micros,
+    /// When a write last set Torque Enable to 0.
+    released_at: Option<Micros>,
 }
 
 impl Servo {
@@ -115,6 +121,7 @@ impl Servo {
             online: true,
             booted_at: now,
             last_heard: now,
+            released_at: None,
         };
         servo.reset_eeprom(FactoryReset::All);
         servo.put(table::ID, i64::from(id.get()));
@@ -214,6 +221,23 @@ impl Servo {
         self.update(now);
     }
 
+    /// A hand on the horn puts the shaft where Present Position reads `position` at `now`,
+    /// if torque is off; with torque on the servo holds its goal and nothing moves. Returns
+    /// whether the shaft went there.
+    pub fn hand(&mut self, now: Micros, position: Ticks) -> bool {
+        self.update(now);
+        if self.torque_on() {
+            return false;
+        }
+        self.set_present_position(now, position);
+        true
+    }
+
+    /// When a write last set Torque Enable to 0 (letting the shaft go), if one has.
+    pub fn released_at(&self) -> Option<Micros> {
+        self.released_at
+    }
+
     /// A hardware error occurs: its bit goes into Hardware Error Status, torque goes off and
     /// stays off until a reboot (a shutdown, whatever Shutdown (63) selects, so a fault
     /// injected for a test always has its effect).
@@ -283,6 +307,9 @@ impl Servo {
         }
         if touched.watchdog {
             self.last_heard = now;
+        }
+        if touched.torque && !self.torque_on() {
+            self.released_at = Some(now);
         }
         let mut effect = WriteEffect::default();
         if touched.goal_position {

@@ -139,6 +139,7 @@ pub(super) struct Touched {
     pub(super) goal_position: bool,
     pub(super) motion: bool,
     pub(super) watchdog: bool,
+    pub(super) torque: bool,
 }
 
 impl Touched {
@@ -147,6 +148,7 @@ impl Touched {
             goal_position: self.goal_position || other.goal_position,
             motion: self.motion || other.motion,
             watchdog: self.watchdog || other.watchdog,
+            torque: self.torque || other.torque,
         }
     }
 
@@ -156,6 +158,9 @@ impl Touched {
         }
         if address == table::BUS_WATCHDOG {
             self.watchdog = true;
+        }
+        if address == table::TORQUE_ENABLE {
+            self.torque = true;
         }
         if [
             table::TORQUE_ENABLE,
