@@ -281,6 +281,28 @@ redirected."
         after_help = "Example:\n  armature sim --ids 11,12,13,14,15 --model XM430-W350\n  # then, in another terminal, with the printed path:\n  armature scan --port /dev/pts/4"
     )]
     Sim(armature_sim::SimArgs),
+    /// Key poses from the arm itself: move it by hand, Enter keeps each pose.
+    #[command(
+        after_help = "Examples:\n  armature teach rigs/openmanipulator-x.toml --port /dev/ttyUSB0 --out taught.toml\n  armature teach rigs/openmanipulator-x.toml --port /dev/ttyUSB0 --servos 12,13,14 --out arm.toml --clip wave --duration 0.5\n  printf 'up\\ndown\\n' | armature teach rigs/openmanipulator-x.toml --port /dev/ttyUSB0 --out two.toml\n\nEvery servo is pinged and its model and mode checked before any torque changes. The \
+chosen servos go limp (torque off), the others hold where they stand. Each line of input \
+keeps the pose the arm is in as a key pose named by the line (an empty line: pose_N); q or \
+the end of input finishes. --out gets the rig with the key poses appended and a clip through \
+them; its comments and layout are kept, and it is written whole or not at all (an existing \
+file only with --force). On exit, also after a fault or a signal, --on-exit hold sets every \
+goal to where the servo stands and turns torque on, so the arm neither falls nor jumps; \
+release leaves it limp."
+    )]
+    Teach(crate::teach::TeachArgs),
+    /// A clip from a demonstration: sample the arm moved by hand, keep the keyframes needed.
+    #[command(
+        after_help = "Examples:\n  armature record rigs/openmanipulator-x.toml --port /dev/ttyUSB0 --out rec.toml --duration 5\n  armature record rigs/openmanipulator-x.toml --port /dev/ttyUSB0 --out rec.toml --rate 100 --tolerance 1 --samples rec.csv\n\nThe arm goes limp and every servo's present position is read with one Sync Read at \
+--rate, for --duration seconds (without it, until Enter or the end of input; Ctrl-C keeps \
+what was recorded). Keyframe reduction keeps the samples that lerp playback needs to stay \
+within --tolerance degrees of every sample; each keyframe lasts until the next one's sample \
+time. It prints the samples, the keyframes kept and the worst error. A recording with no \
+motion beyond the tolerance is written as its single pose. --on-exit as for teach."
+    )]
+    Record(crate::record::RecordArgs),
 }
 
 /// Where the servos are.

@@ -1,9 +1,11 @@
 //! The `armature` host tool as a library: rig files, the servo bus, streaming, pose
-//! inspection, port listing, the terminal viewer and pictures of poses. The `armature`
-//! binary is a thin command line over it, and the end-to-end tests drive the same code.
+//! inspection, port listing, the terminal viewer, pictures of poses, and key poses and
+//! clips taught and recorded from the arm itself. The `armature` binary is a thin command
+//! line over it, and the end-to-end tests drive the same code.
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod author;
 pub mod bus;
 pub mod cli;
 pub mod clock;
@@ -12,10 +14,12 @@ pub mod inspect;
 pub mod mock_bus;
 pub mod ports;
 pub mod progress;
+pub mod record;
 pub mod render;
 pub mod rig;
 pub mod signals;
 pub mod stream;
+pub mod teach;
 pub mod view;
 pub mod virtual_bus;
 

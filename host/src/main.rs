@@ -99,6 +99,8 @@ fn main() -> ExitCode {
         Command::View(a) => view(a),
         Command::Render(a) => render(a),
         Command::Sim(a) => sim(a),
+        Command::Teach(a) => teach(a),
+        Command::Record(a) => record(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -574,4 +576,47 @@ fn sim(a: armature_sim::SimArgs) -> Result<u8, Failure> {
     // A signal is how the simulator is meant to stop: a clean exit.
     note(&format!("{}: virtual servos stopped", signal.name()));
     Ok(0)
+}
+
+/// A teach or record failure with its exit code.
+fn authored(e: armature::author::AuthorError) -> Failure {
+    let code = e.code();
+    match e {
+        armature::author::AuthorError::Input(e) | armature::author::AuthorError::Run(e) => {
+            Failure::with(code, e)
+        }
+    }
+}
+
+/// The signals, then the port: what teach and record need once their checks have passed.
+fn arm(port: &Path, baud: u32) -> Result<(Stop, SerialBus), Failure> {
+    let stop = Stop::on_signals()
+        .map_err(|e| Failure::run(anyhow::Error::new(e).context("cannot handle signals")))?;
+    let bus = SerialBus::open(port, baud).map_err(|e| Failure::open(OpenError::Bus(e)))?;
+    Ok((stop, bus))
+}
+
+fn author_io(out: &mut std::io::Stdout) -> armature::author::Io<'_> {
+    use std::io::IsTerminal as _;
+    armature::author::Io {
+        live: out.is_terminal() && std::io::stdin().is_terminal(),
+        input: armature::author::stdin_lines(),
+        out,
+    }
+}
+
+fn teach(a: armature::teach::TeachArgs) -> Result<u8, Failure> {
+    let plan = armature::teach::Plan::new(a).map_err(authored)?;
+    let (stop, mut bus) = arm(plan.port(), plan.baud())?;
+    let mut stdout = std::io::stdout();
+    plan.run(&mut bus, &stop, author_io(&mut stdout))
+        .map_err(authored)
+}
+
+fn record(a: armature::record::RecordArgs) -> Result<u8, Failure> {
+    let plan = armature::record::Plan::new(a).map_err(authored)?;
+    let (stop, mut bus) = arm(plan.port(), plan.baud())?;
+    let mut stdout = std::io::stdout();
+    plan.run(&mut bus, &stop, &SystemClock, author_io(&mut stdout))
+        .map_err(authored)
 }

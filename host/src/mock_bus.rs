@@ -71,6 +71,10 @@ pub enum MockEvent {
 /// Decides, for a servo and the read's number (from 0), whether its reply fails.
 pub type ReadScript = Box<dyn FnMut(ServoId, u64) -> Option<ReadFault> + Send>;
 
+/// Where a hand holds a servo whose torque is off, by the virtual clock's time (`None`:
+/// the servo stays where it is).
+pub type HandScript = Box<dyn FnMut(ServoId, Duration) -> Option<Ticks> + Send>;
+
 /// Decides how long something numbered `n` (a goal frame, a read; from 0) takes.
 pub type TimeScript = Box<dyn FnMut(u64) -> Duration + Send>;
 
@@ -93,6 +97,7 @@ pub struct MockBus {
     clock: Option<VirtualClock>,
     write_time: TimeScript,
     reply_time: TimeScript,
+    hand: Option<HandScript>,
     // The open read: its servos, how much longer its replies take, and its number.
     open: Option<(Vec<ServoId>, Duration, u64)>,
 }
@@ -121,6 +126,7 @@ impl MockBus {
             clock: None,
             write_time: Box::new(|_| Duration::ZERO),
             reply_time: Box::new(|_| Duration::ZERO),
+            hand: None,
             open: None,
         }
     }
@@ -143,6 +149,28 @@ impl MockBus {
     pub fn with_read_faults(mut self, script: ReadScript) -> MockBus {
         self.script = script;
         self
+    }
+
+    /// A hand moves the servos whose torque is off as `script` says, at each read of their
+    /// position (by the virtual clock, or at time zero without one).
+    pub fn with_hand(mut self, script: HandScript) -> MockBus {
+        self.hand = Some(script);
+        self
+    }
+
+    /// Puts every servo with torque off where the hand holds it now.
+    fn apply_hand(&mut self) {
+        let now = self
+            .clock
+            .as_ref()
+            .map_or(Duration::ZERO, VirtualClock::elapsed);
+        if let Some(hand) = self.hand.as_mut() {
+            for s in self.servos.iter_mut().filter(|s| !s.torque) {
+                if let Some(t) = hand(s.id, now) {
+                    s.present = t;
+                }
+            }
+        }
     }
 
     /// The goal frames written, in order.
@@ -204,6 +232,7 @@ impl ServoBus for MockBus {
     }
 
     fn read(&mut self, id: ServoId, address: Address, data: &mut [u8]) -> Result<(), BusError> {
+        self.apply_hand();
         let s = self.answering(id)?;
         let bytes: Vec<u8> = match address {
             OPERATING_MODE => vec![s.mode],
@@ -299,6 +328,7 @@ impl ServoBus for MockBus {
         if let Some(c) = &self.clock {
             c.advance(takes);
         }
+        self.apply_hand();
         for (slot, id) in readings.iter_mut().zip(ids) {
             let fault = (self.script)(id, n);
             *slot = match (self.servos.iter().find(|s| s.id == id), fault) {

@@ -71,7 +71,7 @@ pub(super) const MAX_TRANSLATE: f64 = 10_000.0;
 pub(super) const SCALE_RANGE: (f64, f64) = (0.001, 1_000.0);
 /// Shortest and longest keyframe, seconds: the player counts frames of the clip's length,
 /// and a keyframe far below a frame is a typo.
-pub(super) const DURATION_RANGE_S: (f64, f64) = (0.001, 3_600.0);
+pub const DURATION_RANGE_S: (f64, f64) = (0.001, 3_600.0);
 /// Bound on any joint's distance from the object origin, and on the product of scales along
 /// any chain, under every key pose and every blend of two: far below where an `f32` matrix
 /// product overflows, far above any real rig.

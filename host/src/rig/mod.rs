@@ -19,7 +19,7 @@ mod load;
 mod schema;
 mod servos;
 
-pub use convert::{number, AngleUnit};
+pub use convert::{number, AngleUnit, DURATION_RANGE_S};
 
 use armature_core::clip::{ClipIndex, ClipPool};
 use armature_core::dynamixel::control_table::{self as ct, Model};

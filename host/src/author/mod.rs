@@ -1,0 +1,574 @@
+//! Authoring from the arm itself, what `armature teach` and `armature record` share: the
+//! options, the checks made before the bus is opened, letting the arm go and taking it
+//! back, reading where every servo stands, and the lines typed on standard input.
+//!
+//! The order is the safety rule. Everything that can be refused without the arm is refused
+//! first: the rig, the servos named, the clip's name, the room left in the rig, the output
+//! file (the temporary file it will be written through is made at once, so an unwritable
+//! directory is found then). On the bus, every servo is pinged and its model and mode
+//! checked before any torque changes. Then the chosen servos go limp and the others hold
+//! where they stand (goal := present, torque on). From then on a [`Limp`] guard is armed:
+//! however the command ends, the exit policy runs before it returns. `hold` sets every
+//! servo's goal to where it stands and turns torque on, so the arm neither falls nor jumps;
+//! `release` leaves it limp.
+//!
+//! The file is written after the exit policy, whole or not at all (see [`out`]), and only
+//! the file `--out` names: the input rig is never touched unless `--out` is it.
+
+pub mod append;
+pub mod out;
+
+pub use out::{OutError, OutFile};
+
+use crate::bus::BusError;
+use crate::rig::{Rig, MAX_CLIPS, MAX_KEYFRAMES, MAX_POSES};
+use crate::signals::{Signal, Stop};
+use crate::stream::{self, Bus, ExitPolicyReport, OnExit, StreamError};
+use armature_core::dynamixel::bus::{Micros, Reading};
+use armature_core::dynamixel::ServoId;
+use armature_core::hierarchy::NAME_CAPACITY;
+use armature_core::servo::Ticks;
+use std::io::{BufRead as _, Write};
+use std::path::PathBuf;
+use std::sync::mpsc::{self, Receiver};
+use std::time::Duration;
+
+/// A failure with the exit code it deserves: bad input (2) or a failure while running (1).
+#[derive(Debug)]
+pub enum AuthorError {
+    /// Arguments, rig file or output path that cannot be used; found before torque changed.
+    Input(anyhow::Error),
+    /// A failure while running (bus, servos, writing).
+    Run(anyhow::Error),
+}
+
+impl AuthorError {
+    /// Bad input.
+    pub fn input(e: impl Into<anyhow::Error>) -> AuthorError {
+        AuthorError::Input(e.into())
+    }
+
+    /// A failure while running.
+    pub fn run(e: impl Into<anyhow::Error>) -> AuthorError {
+        AuthorError::Run(e.into())
+    }
+
+    /// The error.
+    pub fn error(&self) -> &anyhow::Error {
+        match self {
+            AuthorError::Input(e) | AuthorError::Run(e) => e,
+        }
+    }
+
+    /// The exit code: 2 for bad input, 1 otherwise.
+    pub fn code(&self) -> u8 {
+        match self {
+            AuthorError::Input(_) => 2,
+            AuthorError::Run(_) => 1,
+        }
+    }
+}
+
+impl From<OutError> for AuthorError {
+    fn from(e: OutError) -> Self {
+        // Where the file cannot go is bad input; a disk that fails while writing is not.
+        match e {
+            OutError::Write { .. } => AuthorError::run(e),
+            _ => AuthorError::input(e),
+        }
+    }
+}
+
+/// `--servos`: servo IDs separated by commas, each once.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ServoList(pub Vec<ServoId>);
+
+/// Parses `--servos 12,13,14` as clap reads it.
+pub fn servo_list(text: &str) -> Result<ServoList, String> {
+    let mut ids = Vec::new();
+    for item in text.split(',') {
+        let id = armature_sim::cli::parse_id(item)?;
+        if ids.contains(&id) {
+            return Err(format!("servo {id} is given twice"));
+        }
+        ids.push(id);
+    }
+    Ok(ServoList(ids))
+}
+
+/// The options `teach` and `record` share.
+#[derive(clap::Args, Debug)]
+pub struct ArmArgs {
+    /// The rig file (TOML).
+    pub rig: PathBuf,
+    /// Serial port of the servo bus (e.g. /dev/ttyUSB0).
+    #[arg(long, value_name = "PATH")]
+    pub port: PathBuf,
+    /// Bus rate in bits per second (default: the rig's).
+    #[arg(long, value_name = "BPS", allow_negative_numbers = true, value_parser = crate::cli::baud_arg)]
+    pub baud: Option<u32>,
+    /// The servos to let go, by ID (the others hold where they stand).
+    #[arg(long, value_name = "ID,...", value_parser = servo_list, conflicts_with = "all")]
+    pub servos: Option<ServoList>,
+    /// Let every servo of the rig go (the default).
+    #[arg(long)]
+    pub all: bool,
+    /// The rig file to write: the rig with the new key poses and clip.
+    #[arg(long, value_name = "FILE.toml")]
+    pub out: PathBuf,
+    /// Replace --out if it exists.
+    #[arg(long)]
+    pub force: bool,
+    /// What the arm does at the end: hold (goals := where it stands, torque on) or release
+    /// (stay limp). Also after a fault or a signal.
+    #[arg(long, value_enum, default_value = "hold")]
+    pub on_exit: OnExit,
+}
+
+/// What both commands have settled before the bus is opened.
+#[derive(Debug)]
+pub struct Setup {
+    /// The rig.
+    pub rig: Rig,
+    /// Its file's text, edited into the output.
+    pub rig_text: String,
+    /// The port.
+    pub port: PathBuf,
+    /// The bus rate.
+    pub baud: u32,
+    /// By rig servo (file order): let go (true) or held.
+    pub chosen: Vec<bool>,
+    /// The file written at the end.
+    pub out: OutFile,
+    /// The new clip's name.
+    pub clip: String,
+    /// The exit policy.
+    pub on_exit: OnExit,
+    /// How many key poses (each a keyframe of the clip) the rig has room for.
+    pub room: usize,
+}
+
+/// Checks a new clip's name against the rig.
+fn check_clip_name(rig: &Rig, name: &str) -> Result<(), AuthorError> {
+    if name.is_empty() || name.len() > NAME_CAPACITY {
+        return Err(AuthorError::input(anyhow::anyhow!(
+            "--clip '{name}': a clip name is 1 to {NAME_CAPACITY} bytes"
+        )));
+    }
+    if rig.clip_index(name).is_some() {
+        return Err(AuthorError::input(anyhow::anyhow!(
+            "--clip '{name}': the rig has a clip of that name already (it has: {}); give another",
+            rig.clip_names().join(", ")
+        )));
+    }
+    Ok(())
+}
+
+impl Setup {
+    /// Loads the rig and checks everything that needs no bus; makes the output's temporary
+    /// file. `extra` output files (record's samples) are prepared by the caller.
+    pub fn new(a: &ArmArgs, clip: &str) -> Result<Setup, AuthorError> {
+        let rig_text = std::fs::read_to_string(&a.rig).map_err(|source| {
+            AuthorError::input(crate::rig::RigError::Io {
+                path: a.rig.clone(),
+                source,
+            })
+        })?;
+        let rig = Rig::from_toml(&rig_text, &a.rig).map_err(AuthorError::input)?;
+        if rig.servo_map.is_empty() {
+            return Err(AuthorError::input(anyhow::anyhow!(
+                "{}: the rig has no servos to drive (add [[servos]] to it)",
+                a.rig.display()
+            )));
+        }
+        let ids = rig.servo_ids();
+        let chosen = match &a.servos {
+            None => vec![true; ids.len()],
+            Some(ServoList(list)) => {
+                if let Some(stranger) = list.iter().find(|id| !ids.contains(id)) {
+                    let known: Vec<String> = ids.iter().map(ServoId::to_string).collect();
+                    return Err(AuthorError::input(anyhow::anyhow!(
+                        "--servos: servo {stranger} is not one of the rig's ({})",
+                        known.join(", ")
+                    )));
+                }
+                ids.iter().map(|id| list.contains(id)).collect()
+            }
+        };
+        check_clip_name(&rig, clip)?;
+        if rig.clips.count() >= MAX_CLIPS {
+            return Err(AuthorError::input(anyhow::anyhow!(
+                "the rig has {MAX_CLIPS} clips, as many as a rig may have: no room for '{clip}'"
+            )));
+        }
+        let room = (MAX_POSES - rig.pose_names.len().min(MAX_POSES))
+            .min(MAX_KEYFRAMES - rig.clips.keyframes().count().min(MAX_KEYFRAMES));
+        if room == 0 {
+            return Err(AuthorError::input(anyhow::anyhow!(
+                "the rig has no room for another key pose or keyframe (at most {} key poses \
+                 and {MAX_KEYFRAMES} keyframes)",
+                MAX_POSES - 1
+            )));
+        }
+        let out = OutFile::prepare(&a.out, a.force)?;
+        Ok(Setup {
+            baud: a.baud.unwrap_or(rig.baud),
+            rig,
+            rig_text,
+            port: a.port.clone(),
+            chosen,
+            out,
+            clip: clip.to_string(),
+            on_exit: a.on_exit,
+            room,
+        })
+    }
+
+    /// The IDs of the servos let go.
+    pub fn chosen_ids(&self) -> Vec<ServoId> {
+        self.rig
+            .servo_ids()
+            .into_iter()
+            .zip(&self.chosen)
+            .filter_map(|(id, &c)| c.then_some(id))
+            .collect()
+    }
+}
+
+/// A line on standard error; a closed stderr is ignored (there is nowhere left to say it).
+pub fn note(text: &str) {
+    let _ = writeln!(std::io::stderr(), "armature: {text}");
+}
+
+/// One line of standard input (without its line ending), or its end.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Line {
+    /// A line.
+    Text(String),
+    /// End of input (or an error reading it).
+    End,
+}
+
+/// Standard input, line by line, from a thread: a command waits on the channel with a
+/// timeout, so it can refresh the screen and notice signals while nobody types.
+pub fn stdin_lines() -> Receiver<Line> {
+    let (tx, rx) = mpsc::channel();
+    // Should no thread start, the sender goes with it and the receiver reads as ended.
+    let _ = std::thread::Builder::new()
+        .name("stdin".into())
+        .spawn(move || {
+            let stdin = std::io::stdin();
+            let mut lock = stdin.lock();
+            loop {
+                let mut line = String::new();
+                match lock.read_line(&mut line) {
+                    Ok(0) | Err(_) => {
+                        let _ = tx.send(Line::End);
+                        return;
+                    }
+                    Ok(_) => {
+                        let text = line.trim_end_matches(['\n', '\r']).to_string();
+                        if tx.send(Line::Text(text)).is_err() {
+                            return;
+                        }
+                    }
+                }
+            }
+        });
+    rx
+}
+
+/// Reads every servo of `ids` with one Sync Read, waiting at most `wait` for the replies.
+pub fn read_all(
+    bus: &mut Bus<'_>,
+    ids: &[ServoId],
+    wait: Duration,
+) -> Result<Vec<Reading>, BusError> {
+    let mut readings = vec![Reading::Pending; ids.len()];
+    bus.request_present(ids)?;
+    let micros = Micros(u32::try_from(wait.as_micros()).unwrap_or(u32::MAX));
+    if !bus.poll_present(&mut readings, micros)? {
+        bus.close_present(&mut readings)?;
+    }
+    Ok(readings)
+}
+
+/// Every reading's position, or the first servo that gave none and why.
+pub fn positions(ids: &[ServoId], readings: &[Reading]) -> Result<Vec<Ticks>, String> {
+    ids.iter()
+        .zip(readings)
+        .map(|(id, r)| match r {
+            Reading::Position(t) => Ok(*t),
+            Reading::Missed(f) => Err(format!("servo {id}: {f}")),
+            Reading::Pending => Err(format!("servo {id}: no answer (timeout)")),
+        })
+        .collect()
+}
+
+/// How long a read made between frames waits for its replies.
+pub const READ_WAIT: Duration = Duration::from_millis(50);
+
+/// The arm let go: armed from the first torque change until the exit policy has run.
+/// Dropping it (an early return, a panic while unwinding) applies the policy.
+pub struct Limp<'s, 'b, 'c> {
+    bus: &'b mut Bus<'c>,
+    rig: &'s Rig,
+    on_exit: OnExit,
+    done: bool,
+}
+
+impl<'s, 'b, 'c> Limp<'s, 'b, 'c> {
+    /// Lets the chosen servos go and holds the others where they stand (`present`, rig
+    /// order, from [`stream::check_servos`], which is what refuses a missing servo or one
+    /// in the wrong mode before any torque changes). On a failure, the exit policy has run
+    /// when it returns.
+    pub fn let_go(
+        bus: &'b mut Bus<'c>,
+        rig: &'s Rig,
+        chosen: &[bool],
+        present: &[Ticks],
+        on_exit: OnExit,
+    ) -> Result<Limp<'s, 'b, 'c>, AuthorError> {
+        let mut limp = Limp {
+            bus,
+            rig,
+            on_exit,
+            done: false,
+        };
+        let ids = rig.servo_ids();
+        let (mut held, mut goals) = (Vec::new(), Vec::new());
+        for ((id, &c), &p) in ids.iter().zip(chosen).zip(present) {
+            if !c {
+                held.push(*id);
+                goals.push(p);
+            }
+        }
+        let result = (|| -> Result<(), BusError> {
+            if !held.is_empty() {
+                limp.bus.write_goals(&held, &goals)?;
+                for &id in &held {
+                    limp.bus.set_torque(id, true)?;
+                }
+            }
+            for (&id, _) in ids.iter().zip(chosen).filter(|(_, &c)| c) {
+                limp.bus.set_torque(id, false)?;
+            }
+            Ok(())
+        })();
+        if let Err(e) = result {
+            note(&limp.finish().text);
+            return Err(AuthorError::run(StreamError::Bus(e)));
+        }
+        Ok(limp)
+    }
+
+    /// The bus.
+    pub fn bus(&mut self) -> &mut Bus<'c> {
+        self.bus
+    }
+
+    /// Runs the exit policy now; says what it did.
+    pub fn finish(&mut self) -> ExitPolicyReport {
+        self.done = true;
+        come_back(self.bus, self.rig, self.on_exit)
+    }
+}
+
+impl Drop for Limp<'_, '_, '_> {
+    fn drop(&mut self) {
+        if !self.done {
+            note(&self.finish().text);
+        }
+    }
+}
+
+/// The exit policy of teach and record on every servo of `rig`: `hold` reads where each
+/// stands, sets its goal there (one Sync Write) and turns torque on; a servo that cannot be
+/// read is left as it is (turning it on could jump it to an old goal). `release` turns
+/// torque off everywhere.
+pub fn come_back(bus: &mut Bus<'_>, rig: &Rig, on_exit: OnExit) -> ExitPolicyReport {
+    if on_exit == OnExit::Release {
+        let r = stream::apply_exit_policy(bus, rig, OnExit::Release);
+        return ExitPolicyReport {
+            text: r
+                .text
+                .replace("torque released", "torque released: the arm is limp"),
+            reached_all: r.reached_all,
+        };
+    }
+    let mut failed = Vec::new();
+    let (mut ids, mut goals) = (Vec::new(), Vec::new());
+    for id in rig.servo_ids() {
+        match bus.present_position(id) {
+            Ok(p) => {
+                ids.push(id);
+                goals.push(p);
+            }
+            Err(e) => failed.push(crate::error_text(&e)),
+        }
+    }
+    if let Err(e) = bus.write_goals(&ids, &goals) {
+        failed.push(crate::error_text(&e));
+        ids.clear();
+    }
+    for &id in &ids {
+        if let Err(e) = bus.set_torque(id, true) {
+            failed.push(crate::error_text(&e));
+        }
+    }
+    if failed.is_empty() {
+        ExitPolicyReport {
+            text: "torque on where the arm stands (goals set to the present positions)".into(),
+            reached_all: true,
+        }
+    } else {
+        ExitPolicyReport {
+            text: format!(
+                "torque on where the arm stands, where the bus answered; NOT held: {}",
+                failed.join("; ")
+            ),
+            reached_all: false,
+        }
+    }
+}
+
+/// Where a command's lines come from and go to.
+pub struct Io<'a> {
+    /// Standard input, line by line ([`stdin_lines`]).
+    pub input: Receiver<Line>,
+    /// Standard output.
+    pub out: &'a mut dyn Write,
+    /// Standard output is a terminal: show live figures on it.
+    pub live: bool,
+}
+
+/// How a session ended, for [`conclude`].
+pub enum Ending {
+    /// As asked (the end of input, `q`, the duration).
+    Done,
+    /// A signal.
+    Signal(Signal),
+    /// A fault.
+    Fault(AuthorError),
+}
+
+/// The exit code of a session that ended as `ending`, once the exit policy has run
+/// (`report`) and the file was written or not (`written`): a fault's error comes first,
+/// then the file's, then a signal's code (128 + its number); 1 when the policy did not
+/// reach every servo.
+pub fn conclude(
+    ending: Ending,
+    report: &ExitPolicyReport,
+    written: Result<(), AuthorError>,
+) -> Result<u8, AuthorError> {
+    let code = match ending {
+        Ending::Signal(s) => {
+            note(&format!(
+                "{}; {} (after {})",
+                s.verb(),
+                report.text,
+                s.name()
+            ));
+            s.exit_code()
+        }
+        Ending::Fault(e) => {
+            written?;
+            return Err(e);
+        }
+        Ending::Done => 0,
+    };
+    written?;
+    Ok(if report.reached_all {
+        code
+    } else {
+        code.max(1)
+    })
+}
+
+/// The exit code of a signal that came before any torque changed, if one did (said).
+pub fn stopped_before_torque(stop: &Stop) -> Option<u8> {
+    let signal = stop.signal()?;
+    note(&format!(
+        "{} ({}) before torque changed; nothing was moved",
+        signal.verb(),
+        signal.name()
+    ));
+    Some(signal.exit_code())
+}
+
+/// Writes `text` to `out`, flushed; a closed pipe or a full disk is a failure, not a panic.
+pub fn say(out: &mut dyn Write, text: &str) -> Result<(), AuthorError> {
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(|e| {
+            AuthorError::run(anyhow::Error::new(e).context("cannot write to standard output"))
+        })
+}
+
+/// The joint name of each servo of `rig`, file order.
+pub fn joint_names(rig: &Rig) -> Vec<String> {
+    rig.servos().map(|s| s.joint_name.to_string()).collect()
+}
+
+/// Each servo's rotation delta from the base pose (degrees, rig order) when the servos
+/// stand at `present`: core's capture, read back servo by servo.
+pub fn servo_deltas(rig: &Rig, present: &[Ticks]) -> Result<Vec<f64>, AuthorError> {
+    let mut key = vec![armature_core::pose::SpatialPose::IDENTITY; rig.hierarchy.count()];
+    armature_core::capture::key_pose_from_ticks(&rig.pool, &rig.servo_map, present, &mut key)
+        .map_err(AuthorError::run)?;
+    Ok(rig
+        .servo_map
+        .iter()
+        .map(|s| {
+            key.get(s.joint().get())
+                .map_or(0.0, |k| f64::from(k.rotation_deg[s.axis().index()]))
+        })
+        .collect())
+}
+
+/// The key pose `name` that moves each servo's channel by `deltas[i]` degrees (rig order),
+/// as [`append`] takes it: one entry per joint, joints left at the base pose left out.
+pub fn new_pose(rig: &Rig, name: &str, deltas: &[f64]) -> append::NewPose {
+    let mut joints: Vec<(String, [f64; 3])> = Vec::new();
+    for (s, &d) in rig.servos().zip(deltas) {
+        let axis = s.spec.axis().index();
+        match joints.iter_mut().find(|(j, _)| j == s.joint_name) {
+            Some((_, r)) => r[axis] = d,
+            None => {
+                let mut r = [0.0; 3];
+                r[axis] = d;
+                joints.push((s.joint_name.to_string(), r));
+            }
+        }
+    }
+    joints.retain(|(_, r)| r.iter().any(|v| *v != 0.0));
+    append::NewPose {
+        name: name.to_string(),
+        joints,
+    }
+}
+
+/// The rig text with the new poses and clip, checked by loading it: a file the loader
+/// would refuse is never written.
+pub fn edited_rig(
+    setup: &Setup,
+    comment: &str,
+    poses: &[append::NewPose],
+    clip: &append::NewClip,
+) -> Result<String, AuthorError> {
+    let text = append::append(&setup.rig_text, setup.rig.angle_unit, comment, poses, clip)
+        .map_err(AuthorError::run)?;
+    let check = Rig::from_toml(&text, setup.out.path()).map_err(|e| {
+        AuthorError::run(
+            anyhow::Error::new(e)
+                .context("the edited rig does not load (a bug; nothing was written)"),
+        )
+    })?;
+    if check.clip_index(&clip.name).is_none() {
+        return Err(AuthorError::run(anyhow::anyhow!(
+            "the edited rig lacks clip '{}' (a bug; nothing was written)",
+            clip.name
+        )));
+    }
+    Ok(text)
+}

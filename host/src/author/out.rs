@@ -1,0 +1,215 @@
+//! Writing an output file whole or not at all: the text goes to a temporary file beside
+//! the target, is flushed to disk, and only then takes the target's name, so a crash, a
+//! full disk or a signal never leaves half a rig. The temporary file is made when the
+//! command starts, which also proves the directory writable before any servo is touched.
+//!
+//! An existing target is refused unless `--force`; without it the new file takes the name
+//! by a hard link, which fails if someone made the file meanwhile, rather than a rename,
+//! which would replace it. A target that is a symbolic link is written through: the file it
+//! points to changes and the link stays.
+
+use std::fs::{File, OpenOptions};
+use std::io::{self, Write as _};
+use std::path::{Path, PathBuf};
+
+/// Why an output file cannot be had.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum OutError {
+    /// The target exists and `--force` was not given.
+    #[error("{0} exists; give --force to replace it (or another --out)")]
+    Exists(PathBuf),
+    /// The target is a directory.
+    #[error("{0} is a directory; name a file")]
+    Directory(PathBuf),
+    /// The temporary file beside the target could not be made.
+    #[error("cannot write {path}")]
+    Create {
+        /// The target.
+        path: PathBuf,
+        /// What the system said.
+        #[source]
+        source: io::Error,
+    },
+    /// The text could not be written, or could not take the target's name.
+    #[error("cannot write {path}")]
+    Write {
+        /// The target.
+        path: PathBuf,
+        /// What the system said.
+        #[source]
+        source: io::Error,
+    },
+}
+
+/// A file to be written whole at the end: the temporary file is open from the start.
+#[derive(Debug)]
+pub struct OutFile {
+    shown: PathBuf,
+    target: PathBuf,
+    tmp: PathBuf,
+    file: Option<File>,
+    force: bool,
+}
+
+impl OutFile {
+    /// Checks `path` (refused if it exists without `force`, or is a directory) and makes
+    /// the temporary file beside it.
+    pub fn prepare(path: &Path, force: bool) -> Result<OutFile, OutError> {
+        if path.is_dir() {
+            return Err(OutError::Directory(path.to_path_buf()));
+        }
+        let exists = path.symlink_metadata().is_ok();
+        if exists && !force {
+            return Err(OutError::Exists(path.to_path_buf()));
+        }
+        // Through a link to the file it names, so that the link stays a link.
+        let target = if exists {
+            path.canonicalize().unwrap_or_else(|_| path.to_path_buf())
+        } else {
+            path.to_path_buf()
+        };
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "out".to_string());
+        let dir = target
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let tmp = dir.join(format!(".{name}.armature-{}.tmp", std::process::id()));
+        let file = OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .map_err(|source| OutError::Create {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        Ok(OutFile {
+            shown: path.to_path_buf(),
+            target,
+            tmp,
+            file: Some(file),
+            force,
+        })
+    }
+
+    /// The path as given.
+    pub fn path(&self) -> &Path {
+        &self.shown
+    }
+
+    /// True when `other` names the same file (after links).
+    pub fn is(&self, other: &Path) -> bool {
+        other.canonicalize().is_ok_and(|o| o == self.target) || other == self.shown
+    }
+
+    /// Writes `text` whole and gives it the target's name.
+    pub fn commit(mut self, text: &str) -> Result<(), OutError> {
+        let failed = |source| OutError::Write {
+            path: self.shown.clone(),
+            source,
+        };
+        let mut file = self
+            .file
+            .take()
+            .ok_or_else(|| failed(io::Error::other("written already")))?;
+        file.write_all(text.as_bytes())
+            .and_then(|()| file.sync_all())
+            .map_err(failed)?;
+        drop(file);
+        let named = if self.force {
+            std::fs::rename(&self.tmp, &self.target)
+        } else {
+            match std::fs::hard_link(&self.tmp, &self.target) {
+                Ok(()) => std::fs::remove_file(&self.tmp),
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => Err(e),
+                // A file system without hard links: a rename, once the name is seen free.
+                Err(_) if self.target.symlink_metadata().is_err() => {
+                    std::fs::rename(&self.tmp, &self.target)
+                }
+                Err(e) => Err(e),
+            }
+        };
+        named.map_err(|source| OutError::Write {
+            path: self.shown.clone(),
+            source,
+        })
+    }
+}
+
+impl Drop for OutFile {
+    fn drop(&mut self) {
+        // Committed or not, the temporary name must not stay behind.
+        let _ = std::fs::remove_file(&self.tmp);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("armature-out-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn leftovers(d: &Path) -> Vec<String> {
+        std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect()
+    }
+
+    #[test]
+    fn a_file_is_written_whole_and_nothing_else_stays() {
+        let d = dir("whole");
+        let p = d.join("a.toml");
+        let out = OutFile::prepare(&p, false).unwrap();
+        assert!(!p.exists(), "nothing under the name before the commit");
+        out.commit("name = \"x\"\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "name = \"x\"\n");
+        assert_eq!(leftovers(&d), ["a.toml"]);
+        // Dropped without a commit: no file, no temporary.
+        drop(OutFile::prepare(&d.join("b.toml"), false).unwrap());
+        assert_eq!(leftovers(&d), ["a.toml"]);
+    }
+
+    #[test]
+    fn an_existing_file_needs_force_and_a_link_stays_a_link() {
+        let d = dir("force");
+        let p = d.join("a.toml");
+        std::fs::write(&p, "old").unwrap();
+        assert!(matches!(
+            OutFile::prepare(&p, false),
+            Err(OutError::Exists(_))
+        ));
+        assert!(matches!(
+            OutFile::prepare(&d, true),
+            Err(OutError::Directory(_))
+        ));
+        let link = d.join("link.toml");
+        std::os::unix::fs::symlink(&p, &link).unwrap();
+        let out = OutFile::prepare(&link, true).unwrap();
+        assert!(out.is(&p) && out.is(&link));
+        out.commit("new").unwrap();
+        assert!(link.symlink_metadata().unwrap().file_type().is_symlink());
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+        // Someone makes the file while the command runs: without --force it is kept.
+        let q = d.join("late.toml");
+        let out = OutFile::prepare(&q, false).unwrap();
+        std::fs::write(&q, "theirs").unwrap();
+        assert!(matches!(out.commit("ours"), Err(OutError::Write { .. })));
+        assert_eq!(std::fs::read_to_string(&q).unwrap(), "theirs");
+        let mut left = leftovers(&d);
+        left.sort();
+        assert_eq!(left, ["a.toml", "late.toml", "link.toml"]);
+        assert!(matches!(
+            OutFile::prepare(&d.join("no/such/dir.toml"), false),
+            Err(OutError::Create { .. })
+        ));
+    }
+}
