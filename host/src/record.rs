@@ -257,7 +257,9 @@ impl Plan {
             if let Some(signal) = stop.signal() {
                 break End::Signal(signal);
             }
-            if self.duration_s.is_none() {
+            // The first sample is taken whatever the input says, so that a recording
+            // stopped at once still holds the pose the arm was in.
+            if self.duration_s.is_none() && k > 0 {
                 match io.input.try_recv() {
                     Ok(Line::Text(_)) | Ok(Line::End) | Err(TryRecvError::Disconnected) => {
                         break End::Input

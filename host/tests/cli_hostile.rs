@@ -437,6 +437,68 @@ fn cases() -> Vec<Case> {
         case(&["render", "{arm}", "--key", "reach_forward", "--out", "{dir}/ok.svg"], 0, "wrote ").stdout(),
         case(&["render", "{arm}", "--names", "--out", "{dir}/ünï.PNG"], 0, "ünï.PNG").stdout(),
         case(&["render", "{humanoid}", "--clip", "key_poses", "--time", "-3", "--view", "top", "--out", "{dir}/h.svg"], 0, "wrote ").stdout(),
+        // teach: everything that cannot work is refused before torque changes.
+        case(&["teach", "--help"], 0, "printf 'up\\ndown\\n' | armature teach").stdout(),
+        case(&["teach", "{arm}", "--out", "{dir}/t0.toml"], 2, "--port <PATH>"),
+        case(&["teach", "{arm}", "--port", "{port}"], 2, "--out <FILE.toml>").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--duration", "0"], 2, "--duration 0 s is out of range: give 0.001 to 3600 seconds a keyframe").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--duration", "NaN"], 2, "--duration NaN s is out of range").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--duration", "1e30"], 2, "--duration 1e30 s is out of range").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--servos", "12,99"], 2, "--servos: servo 99 is not one of the rig's (11, 12, 13, 14, 15)").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--servos", "12,12"], 2, "servo 12 is given twice").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--servos", "300"], 2, "ID 300 is out of range (0..=252)").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--servos", "12", "--all"], 2, "cannot be used with").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--clip", "demo"], 2, "--clip 'demo': the rig has a clip of that name already").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--clip", ""], 2, "--clip '': a clip name is 1 to 31 bytes").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{arm}"], 2, "openmanipulator-x.toml exists; give --force to replace it").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}"], 2, "is a directory; name a file").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/no/such/t.toml"], 2, "cannot write").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--on-exit", "explode"], 2, "invalid value 'explode' for '--on-exit <ON_EXIT>'").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "/dev/null", "--out", "{dir}/t1.toml"], 2, "/dev/null is not a serial port"),
+        case(&["teach", "/nonexistent.toml", "--port", "{port}", "--out", "{dir}/t1.toml"], 2, "cannot read the rig file").arm_bus().untouched(),
+        case(&["teach", "{rig}", "--port", "{port}", "--out", "{dir}/t1.toml"], 2, "the rig has no servos to drive").rig(small_rig("")).arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml"], 1, "servos not found on the bus: 15")
+            .bus_of(&[11, 12, 13, 14], "", Before::Nothing)
+            .torque(&[OFF, OFF, OFF, OFF]),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml"], 1, "servo 13: operating mode is 1 (velocity)")
+            .bus_of(&ARM_IDS, "", Before::VelocityMode)
+            .untouched(),
+        // teach: the end of input at once; the exit policy either way.
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t2.toml"], 0, "no key pose taught").stdout().arm_bus().all_torque(1),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t3.toml", "--on-exit", "release"], 0, "no key pose taught").stdout().arm_bus().all_torque(0),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t4.toml", "--servos", "12"], 0, "servos 12 go limp; 11, 13, 14, 15 hold where they stand").stdout().arm_bus().all_torque(1),
+        // record.
+        case(&["record", "--help"], 0, "armature record rigs/openmanipulator-x.toml").stdout(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--rate", "0"], 2, "--rate 0 Hz is out of range: give 1 to 1000 samples per second").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--rate", "5000"], 2, "--rate 5000 Hz is out of range").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--rate", "NaN"], 2, "--rate NaN Hz is out of range").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--duration", "0"], 2, "--duration 0 s is out of range: give more than 0 and at most 3600 seconds").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--duration", "1e30"], 2, "--duration 1e30 s is out of range").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--duration=-1"], 2, "--duration -1 s is out of range").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--tolerance", "-1"], 2, "--tolerance -1 degrees is out of range: give 0 to 90").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--tolerance", "NaN"], 2, "--tolerance NaN degrees is out of range").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--tolerance", "91"], 2, "--tolerance 91 degrees is out of range").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--samples", "{dir}/r1.toml"], 2, "r1.toml: name a file other than the rig and --out").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--samples", "{dir}"], 2, "is a directory; name a file").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{arm}"], 2, "exists; give --force").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--clip", "reach"], 2, "--clip 'reach': the rig has a clip of that name already").arm_bus().untouched(),
+        case(&["record", "{rig}", "--port", "{port}", "--out", "{dir}/r1.toml", "--clip", "k"], 2, "--clip 'k': the rig has a key pose 'k_1' already, and the recorded key poses are named k_1, k_2")
+            .rig(small_rig(SERVO_1).replace("name = \"k\"", "name = \"k_1\""))
+            .bus_of(&[1], "", Before::Nothing)
+            .untouched(),
+        // At 57600 bps a Sync Read of five servos (94 bytes) and their return delays (500 µs
+        // each) take 18.8 ms.
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--rate", "500", "--baud", "57600"], 2, "takes 18819 µs on the wire at 57600 bps: give --rate at most 53").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--duration", "0.2"], 1, "servos not found on the bus: 15")
+            .bus_of(&[11, 12, 13, 14], "", Before::Nothing)
+            .torque(&[OFF, OFF, OFF, OFF]),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--duration", "0.2"], 1, "servo 13: operating mode is 1 (velocity)")
+            .bus_of(&ARM_IDS, "", Before::VelocityMode)
+            .untouched(),
+        // record: a still arm is its single pose; the exit policy either way.
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r2.toml", "--duration", "0.2"], 0, "no motion beyond 0.5°: the single pose recorded_1 is the clip").stdout().arm_bus().all_torque(1),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r3.toml", "--duration", "0.2", "--on-exit", "release"], 0, "recorded 11 samples").stdout().arm_bus().all_torque(0),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r4.toml"], 0, "recorded 1 samples").stdout().arm_bus().all_torque(1),
         // sim.
         case(&["sim", "--servo", "300:XL330-M288"], 2, "invalid value '300:XL330-M288' for '--servo <ID:MODEL>': ID 300 is out of range (0..=252)"),
         case(&["sim", "--ids=256"], 2, "invalid value '256' for '--ids <ID,...>': ID 256 is out of range (0..=252)"),
@@ -650,8 +712,8 @@ fn check(c: &Case, dir: &Path, index: usize) -> (String, Vec<String>) {
 }
 
 /// The commands the table must cover, each at least this often.
-const COMMANDS: [&str; 8] = [
-    "play", "pose", "scan", "ports", "torque", "view", "render", "sim",
+const COMMANDS: [&str; 10] = [
+    "play", "pose", "scan", "ports", "torque", "view", "render", "sim", "teach", "record",
 ];
 
 #[test]
