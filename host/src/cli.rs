@@ -266,8 +266,8 @@ that acknowledged, and exits 1 if any did not."
     #[command(
         after_help = "Examples:\n  armature view rigs/humanoid.toml\n  armature view rigs/openmanipulator-x.toml --sim          # stream to virtual servos\n  armature view rigs/openmanipulator-x.toml --port /dev/ttyUSB0\n\nThree states are shown: the base pose, a key pose flipped by hand, and a clip \
 controller. The keys are listed on screen. With --port or --sim the edited state's joint \
-angles stream to the servos (joint limits and the rig's max_step_ticks apply); torque is \
-held when the viewer ends. It needs a terminal: standard input and output must not be \
+angles stream to the servos (joint limits and the rig's max_step_ticks apply), and c puts \
+where the arm stands into the manual state; torque is held when the viewer ends. It needs a terminal: standard input and output must not be \
 redirected."
     )]
     View(ViewArgs),

@@ -56,6 +56,9 @@ pub enum Action {
     ToggleLayout,
     /// Start streaming again after a bus error.
     ResumeStreaming,
+    /// Show where the arm stands (its present positions, read from the bus) in the manual
+    /// state, as a key pose.
+    CaptureArm,
     /// Leave the viewer.
     Quit,
     /// Leave the viewer as Ctrl-C would a command: exit code 130.
@@ -151,6 +154,11 @@ pub const BINDINGS: &[Binding] = &[
         actions: &[Action::ResumeStreaming],
     },
     Binding {
+        keys: "c",
+        help: "manual state: where the arm stands",
+        actions: &[Action::CaptureArm],
+    },
+    Binding {
         keys: "q / Esc",
         help: "quit",
         actions: &[Action::Quit],
@@ -194,6 +202,7 @@ pub fn action_for(key: KeyEvent) -> Option<Action> {
         KeyCode::Char('s') => Action::PitchDown,
         KeyCode::Char('z') => Action::ToggleLayout,
         KeyCode::Char('o') => Action::ResumeStreaming,
+        KeyCode::Char('c') => Action::CaptureArm,
         KeyCode::Char('q') | KeyCode::Esc => Action::Quit,
         _ => return None,
     };
@@ -226,7 +235,7 @@ mod tests {
             KeyCode::Esc,
         ];
         let mut decoded: Vec<Action> = codes.iter().filter_map(|c| action_for(key(*c))).collect();
-        for ch in " rf+-][gGbivadwszoqjknp".chars() {
+        for ch in " rf+-][gGbivadwszoqjknpc".chars() {
             decoded.extend(action_for(key(KeyCode::Char(ch))));
         }
         decoded.extend(action_for(KeyEvent::new(

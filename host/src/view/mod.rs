@@ -212,6 +212,7 @@ pub fn run_loop<B: Backend, E: EventSource>(
         app.tick((reached - frame) as f64 * period_s);
         frame = reached;
         if let Some(b) = bus.as_deref_mut() {
+            app.capture_arm(b);
             app.stream(b);
         }
     }

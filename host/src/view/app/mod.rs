@@ -21,6 +21,7 @@ use armature_core::dynamixel::ServoId;
 use armature_core::hierarchy::NodeIndex;
 use armature_core::playback::{GoalStage, PlaybackError};
 use armature_core::pool::PoseIndex;
+use armature_core::pose::SpatialPose;
 use armature_core::scene::{LabScene, SceneState};
 use armature_core::servo::{GoalFlags, ServoMap, Ticks};
 use armature_core::state::{HierarchyState, Interpolation, InterpolationMode};
@@ -146,6 +147,11 @@ pub struct App<'r> {
     pose_points: Vec<[f32; 3]>,
     bounds: Bounds,
     streaming: Option<Streaming<'r>>,
+    // The arm as last captured with `c` (a key pose: deltas from the base pose), shown in
+    // the manual state until another key pose is chosen; and whether a capture is asked for
+    // (it needs the bus, which the loop hands over after the keys).
+    captured: Option<Vec<SpatialPose>>,
+    capture_asked: bool,
     status: String,
     quit: Option<super::ViewEnd>,
     frames: u64,
@@ -174,6 +180,8 @@ impl<'r> App<'r> {
             bounds: Bounds::EMPTY,
             pose_points,
             streaming: None,
+            captured: None,
+            capture_asked: false,
             status: String::from("ready"),
             quit: None,
             frames: 0,
@@ -321,6 +329,7 @@ impl<'r> App<'r> {
                 } else {
                     self.scene.previous_key();
                 }
+                self.captured = None;
                 let key = self.scene.manual_key();
                 self.status = format!("manual state: key pose {} \"{}\"", key, self.pose_name(key));
                 // The key pose shows at once, not a frame later.
@@ -416,6 +425,14 @@ impl<'r> App<'r> {
                 }
                 None => self.status = String::from("no bus: nothing to stream to"),
             },
+            Action::CaptureArm => {
+                if self.streaming.is_some() {
+                    self.capture_asked = true;
+                    self.status = String::from("reading where the arm stands");
+                } else {
+                    self.status = String::from("no bus: no arm to capture");
+                }
+            }
             Action::Quit => self.quit = Some(super::ViewEnd::Quit),
             Action::Interrupt => {
                 self.quit = Some(super::ViewEnd::Signal(crate::signals::Signal::Interrupt))
@@ -491,12 +508,74 @@ impl<'r> App<'r> {
         if let Err(e) = self.scene.update(dt_s as f32) {
             self.status = format!("update failed: {e}");
         }
+        self.show_captured();
     }
 
     /// Re-runs the four-phase update without advancing time (after an edit).
     fn refresh(&mut self) {
         if let Err(e) = self.scene.update(0.0) {
             self.status = format!("update failed: {e}");
+        }
+        self.show_captured();
+    }
+
+    /// The arm as captured with `c`, if it is what the manual state shows.
+    pub fn captured(&self) -> Option<&[SpatialPose]> {
+        self.captured.as_deref()
+    }
+
+    /// Puts the captured arm into the manual state: the scene's update showed its key pose,
+    /// so the sample is replaced and the other three phases run again.
+    fn show_captured(&mut self) {
+        let Some(key) = self.captured.as_deref() else {
+            return;
+        };
+        let pool = self.scene.pool();
+        let manual = &mut self.scene.manual;
+        manual
+            .sample_mut()
+            .copy_from(armature_core::pool::HierarchicalPose::new(key));
+        if let Err(e) = manual.concat(pool) {
+            self.status = format!("update failed: {e}");
+            return;
+        }
+        manual.convert(pool.euler_order());
+        manual.forward_kinematics();
+    }
+
+    /// Carries out a capture asked for with `c`: one Sync Read of every servo, each
+    /// position back to a joint angle and into a key pose (core's capture), shown in the
+    /// manual state, which becomes the edited one. A read that fails says so and changes
+    /// nothing.
+    pub fn capture_arm(&mut self, bus: &mut Bus<'_>) {
+        if !std::mem::take(&mut self.capture_asked) {
+            return;
+        }
+        let ids = self.rig.servo_ids();
+        let present = crate::author::read_all(bus, &ids, crate::author::READ_WAIT)
+            .map_err(|e| crate::error_text(&e))
+            .and_then(|r| crate::author::positions(&ids, &r));
+        let present = match present {
+            Ok(p) => p,
+            Err(why) => {
+                self.status = format!("cannot read the arm: {why}");
+                return;
+            }
+        };
+        let mut key = vec![SpatialPose::IDENTITY; self.rig.hierarchy.count()];
+        match armature_core::capture::key_pose_from_ticks(
+            &self.rig.pool,
+            &self.rig.servo_map,
+            &present,
+            &mut key,
+        ) {
+            Ok(()) => {
+                self.captured = Some(key);
+                self.edited = SceneState::Manual;
+                self.status = String::from("manual state: the arm as it stands (captured)");
+                self.show_captured();
+            }
+            Err(e) => self.status = format!("cannot capture the arm: {e}"),
         }
     }
 

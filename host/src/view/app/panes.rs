@@ -27,6 +27,11 @@ pub enum KeyShown {
         /// The joint's delta in that key pose.
         delta: SpatialPose,
     },
+    /// The arm as captured from the bus (`c`): the joint's delta in it.
+    Captured {
+        /// The joint's delta.
+        delta: SpatialPose,
+    },
     /// A blend of two key poses.
     Blend {
         /// Name of the pose at `u = 0`.
@@ -91,7 +96,12 @@ impl App<'_> {
         };
         let key = match self.edited {
             SceneState::Base => KeyShown::Identity,
-            SceneState::Manual => key_of(self.scene.manual_key()),
+            SceneState::Manual => match self.captured() {
+                Some(c) => KeyShown::Captured {
+                    delta: c.get(joint.get()).copied().unwrap_or(SpatialPose::IDENTITY),
+                },
+                None => key_of(self.scene.manual_key()),
+            },
             SceneState::Animated => match self.scene.controller.interpolation(self.scene.mode) {
                 Interpolation::Step(p) => key_of(p),
                 Interpolation::Lerp { from, to, u } => KeyShown::Blend {
@@ -133,6 +143,7 @@ impl App<'_> {
     pub fn state_caption(&self, which: SceneState) -> String {
         match which {
             SceneState::Base => String::from("base pose"),
+            SceneState::Manual if self.captured().is_some() => String::from("the arm, captured"),
             SceneState::Manual => {
                 let k = self.scene.manual_key();
                 format!("key pose {} {}", k, self.pose_name(k))
@@ -235,6 +246,9 @@ impl App<'_> {
             KeyShown::Identity => String::from("  key pose:  identity"),
             KeyShown::Key { pose, name, delta } => {
                 format!("  key pose:  {} \"{}\": {}", pose, name, pose_text(delta))
+            }
+            KeyShown::Captured { delta } => {
+                format!("  key pose:  the arm, captured: {}", pose_text(delta))
             }
             KeyShown::Blend { from, to, u, delta } => format!(
                 "  key pose:  \"{}\" -> \"{}\" at u {:.3}: {}",

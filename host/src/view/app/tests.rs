@@ -307,3 +307,71 @@ fn quit_keys_quit() {
     assert!(!app.handle_key(key(KeyCode::F(5))));
     assert!(!app.should_quit());
 }
+
+#[test]
+fn c_shows_where_the_arm_stands_in_the_manual_state() {
+    let rig = rig("openmanipulator-x.toml");
+    let mut app = App::new(&rig, ViewDir::Front).unwrap();
+    app.apply(Action::CaptureArm);
+    assert_eq!(app.status(), "no bus: no arm to capture");
+    let start = vec![Ticks::CENTER; rig.servo_map.len()];
+    let mut app = app.with_streaming(Streaming::new(&rig, "test", &start).unwrap());
+    app.apply(Action::NextState);
+    let mut bus = mock_bus(&rig, Ticks::CENTER);
+    // Joint 2 pushed forward 455 ticks, joint 4 back 300: 39.99 and -26.37 degrees.
+    bus.servos[1].present = Ticks(2503);
+    bus.servos[3].present = Ticks(1748);
+    // Nothing is read until `c` asks.
+    app.capture_arm(&mut bus);
+    assert!(app.captured().is_none());
+    assert!(!bus
+        .events
+        .contains(&crate::mock_bus::MockEvent::ReadRequested));
+    assert!(app.handle_key(key(KeyCode::Char('c'))));
+    app.capture_arm(&mut bus);
+    assert_eq!(app.edited(), SceneState::Manual, "{}", app.status());
+    let local = app.state(SceneState::Manual).local().spatial_poses;
+    let tick = 360.0 / 4096.0;
+    for (spec, want) in rig
+        .servo_map
+        .iter()
+        .zip([0.0, 455.0 * tick, 0.0, -300.0 * tick, 0.0])
+    {
+        let got = spec.angle_of(&local[spec.joint().get()]);
+        assert!(
+            (got - want).abs() < 1e-4,
+            "servo {}: {got} vs {want}",
+            spec.id()
+        );
+    }
+    assert_eq!(app.state_caption(SceneState::Manual), "the arm, captured");
+    app.tick(0.5);
+    let local = app.state(SceneState::Manual).local().spatial_poses;
+    assert!(
+        (local[1].rotation_deg[1] - 455.0 * tick).abs() < 1e-4,
+        "kept after a tick"
+    );
+    // Streamed, the goals go where the arm stands: it holds.
+    for _ in 0..30 {
+        app.stream(&mut bus);
+    }
+    let goals: Vec<i32> = app.streaming().unwrap().goals().map(|(_, t)| t).collect();
+    assert_eq!(goals, [2048, 2503, 2048, 1748, 2048]);
+    app.joint = NodeIndex(1);
+    assert!(
+        matches!(app.joint_info().key, KeyShown::Captured { delta } if (delta.rotation_deg[1] - 455.0 * tick).abs() < 1e-4)
+    );
+    // Another key pose ends the capture.
+    app.apply(Action::NextKeyPose);
+    assert!(app.captured().is_none());
+    // A servo that does not answer: said, nothing changed.
+    bus.servos[2].silent = true;
+    app.apply(Action::CaptureArm);
+    app.capture_arm(&mut bus);
+    assert!(app.captured().is_none());
+    assert!(
+        app.status().starts_with("cannot read the arm: servo 13"),
+        "{}",
+        app.status()
+    );
+}
