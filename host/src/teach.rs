@@ -7,7 +7,8 @@
 //!
 //! From a terminal the angles are redrawn ten times a second on the line above the prompt
 //! (the cursor is put back where the user is typing, which the terminal's own line editing
-//! keeps); from a pipe nothing is redrawn and each line of standard input is one capture.
+//! keeps; a redraw that would cross a line just entered is skipped); from a pipe nothing is
+//! redrawn and each line of standard input is one capture.
 //!
 //! A capture is core's: each servo's present ticks back to its joint angle, written into its
 //! joint's channel as a delta from the base pose ([`armature_core::capture`]).
@@ -20,7 +21,7 @@ use crate::signals::{Signal, Stop};
 use crate::stream::{self, Bus};
 use std::collections::HashSet;
 use std::path::Path;
-use std::sync::mpsc::RecvTimeoutError;
+use std::sync::mpsc::{RecvTimeoutError, TryRecvError};
 use std::time::Duration;
 
 /// How often the live angles are redrawn.
@@ -138,6 +139,7 @@ impl Plan {
         let mut next_default = 1usize;
         let prompt = format!("name (Enter keeps the pose, {QUIT} finishes)> ");
         let mut end = None;
+        let mut pending: Option<Line> = None;
         if io.live {
             if let Err(e) = say(io.out, &format!("\n{prompt}")) {
                 end = Some(End::Fault(e));
@@ -148,7 +150,11 @@ impl Plan {
                 end = Some(End::Signal(signal));
                 break;
             }
-            let line = match io.input.recv_timeout(REFRESH) {
+            let next = match pending.take() {
+                Some(line) => Ok(line),
+                None => io.input.recv_timeout(REFRESH),
+            };
+            let line = match next {
                 Ok(Line::Text(t)) => t,
                 Ok(Line::End) | Err(RecvTimeoutError::Disconnected) => {
                     end = Some(End::Done);
@@ -157,9 +163,19 @@ impl Plan {
                 Err(RecvTimeoutError::Timeout) => {
                     if io.live {
                         let shown = live_angles(limp.bus(), rig, &ids, &joints);
-                        // Above the prompt, the cursor put back where the user types.
-                        if let Err(e) = say(io.out, &format!("\x1b7\x1b[1A\r\x1b[2K{shown}\x1b8")) {
-                            end = Some(End::Fault(e));
+                        // A line that came during the read is served first: drawn now, the
+                        // angles would land on the line the user has just left.
+                        match io.input.try_recv() {
+                            Ok(line) => pending = Some(line),
+                            Err(TryRecvError::Disconnected) => pending = Some(Line::End),
+                            Err(TryRecvError::Empty) => {
+                                // Above the prompt, the cursor put back where the user types.
+                                let drawn =
+                                    say(io.out, &format!("\x1b7\x1b[1A\r\x1b[2K{shown}\x1b8"));
+                                if let Err(e) = drawn {
+                                    end = Some(End::Fault(e));
+                                }
+                            }
                         }
                     }
                     continue;
@@ -249,10 +265,14 @@ impl Plan {
     }
 }
 
-/// A line of the session, then the prompt again on a terminal.
+/// A line of the session, then, on a terminal, a fresh line for the live angles and the
+/// prompt again (the angles are redrawn on the line above the prompt).
 fn tell(io: &mut Io<'_>, text: &str, prompt: &str) -> Result<(), AuthorError> {
-    let prompt = if io.live { prompt } else { "" };
-    say(io.out, &format!("{text}\n{prompt}"))
+    if io.live {
+        say(io.out, &format!("{text}\n\n{prompt}"))
+    } else {
+        say(io.out, &format!("{text}\n"))
+    }
 }
 
 /// Why a capture did not happen.
@@ -340,10 +360,11 @@ fn write(
     say(
         out,
         &format!(
-            "wrote {path}: key poses {} and clip '{}' ({} keyframes of {} s)\n",
+            "wrote {path}: key poses {} and clip '{}' ({} keyframe{} of {} s)\n",
             names.join(", "),
             clip.name,
             poses.len(),
+            if poses.len() == 1 { "" } else { "s" },
             crate::rig::number(duration_s)
         ),
     )
