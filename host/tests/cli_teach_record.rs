@@ -109,6 +109,40 @@ fn wait_exit(child: &mut Child) -> Option<i32> {
     }
 }
 
+/// A running `armature COMMAND RIG --port PORT ARGS... --out OUT`, its pipes taken: the
+/// child, its stderr (read to the end by a thread), its stdout line by line, its stdin.
+struct Running {
+    child: Child,
+    err: std::thread::JoinHandle<String>,
+    out: mpsc::Receiver<String>,
+    stdin: std::process::ChildStdin,
+}
+
+fn start(command: &str, port: &Path, args: &[&str], out: &Path) -> Running {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .arg(command)
+        .arg(rig_path())
+        .arg("--port")
+        .arg(port)
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let err = stderr_of(&mut child);
+    let out = lines(child.stdout.take().unwrap());
+    let stdin = child.stdin.take().unwrap();
+    Running {
+        child,
+        err,
+        out,
+        stdin,
+    }
+}
+
 /// Waits until servo `i`'s torque reads `on`.
 fn until_torque(bus: &VirtualBus, i: u8, on: i64) {
     let deadline = Instant::now() + Duration::from_secs(20);
@@ -131,29 +165,24 @@ fn teach_keeps_each_pose_the_hand_made_and_holds_the_arm_after() {
     let bus = arm_bus(arm_config());
     let before = std::fs::read(rig_path()).unwrap();
     let out = dir.join("taught.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
-        .arg("teach")
-        .arg(rig_path())
-        .arg("--port")
-        .arg(bus.path())
-        .args([
+    let Running {
+        mut child,
+        err,
+        out: rx,
+        mut stdin,
+    } = start(
+        "teach",
+        bus.path(),
+        &[
             "--servos",
             "12,13,14",
             "--clip",
             "moves",
             "--duration",
             "0.5",
-            "--out",
-        ])
-        .arg(&out)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let err = stderr_of(&mut child);
-    let rx = lines(child.stdout.take().unwrap());
-    let mut stdin = child.stdin.take().unwrap();
+        ],
+        &out,
+    );
     let mut seen = Vec::new();
     wait_for(&rx, "armature: teaching rig 'openmanipulator-x'", &mut seen);
     // The held servos are on before the taught ones go limp.
@@ -397,21 +426,12 @@ fn ctrl_c_during_a_recording_keeps_what_was_recorded() {
     let dir = common::scratch_dir("record-sigint-pty");
     let bus = arm_bus(demonstration());
     let out = dir.join("rec.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
-        .arg("record")
-        .arg(rig_path())
-        .arg("--port")
-        .arg(bus.path())
-        .arg("--out")
-        .arg(&out)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let err = stderr_of(&mut child);
-    let rx = lines(child.stdout.take().unwrap());
-    let _stdin = child.stdin.take().unwrap();
+    let Running {
+        mut child,
+        err,
+        out: rx,
+        stdin: _stdin,
+    } = start("record", bus.path(), &[], &out);
     let mut seen = Vec::new();
     wait_for(&rx, "armature: recording rig", &mut seen);
     until_torque(&bus, 12, 0);
