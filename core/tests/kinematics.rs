@@ -161,6 +161,19 @@ fn build(tree: &[(Option<u16>, SpatialPose)]) -> Hierarchy<16> {
     Hierarchy::from_specs(&specs).unwrap()
 }
 
+/// The product, over node `i`'s ancestors, of each one's largest scale over its smallest:
+/// how much undoing their matrices can magnify a rounding error (1 for uniform scales).
+fn conditioning(tree: &[(Option<u16>, SpatialPose)], i: usize) -> f32 {
+    let mut k = 1.0f32;
+    let mut at = tree[i].0;
+    while let Some(p) = at {
+        let s = tree[p as usize].1.scale.map(f32::abs);
+        k *= s.iter().cloned().fold(0.0, f32::max) / s.iter().cloned().fold(f32::MAX, f32::min);
+        at = tree[p as usize].0;
+    }
+    k
+}
+
 fn rel_close(a: &Mat4, b: &Mat4) -> bool {
     let scale = b.m.iter().fold(1.0f32, |acc, v| acc.max(v.abs()));
     a.max_abs_diff(b) <= 1e-5 * scale
@@ -201,11 +214,14 @@ proptest! {
         s.inverse_kinematics(order).unwrap();
         for (i, (got, want)) in s.local().spatial_poses.iter().zip(&before).enumerate() {
             let scale = want.transform.m.iter().fold(1.0f32, |acc, v| acc.max(v.abs()));
-            prop_assert!(got.transform.max_abs_diff(&want.transform) <= 1e-4 * scale, "node {}", i);
+            // Undoing the parents' matrices loses f32 precision in proportion to how far
+            // from uniform their scales are: the tolerances grow with that conditioning.
+            let k = conditioning(&tree, i);
+            prop_assert!(got.transform.max_abs_diff(&want.transform) <= 1e-4 * scale * k, "node {} k {}", i, k);
             for a in 0..3 {
-                prop_assert!((got.rotation_deg[a] - want.rotation_deg[a]).abs() < 0.05, "node {} rot {:?} {:?}", i, got.rotation_deg, want.rotation_deg);
-                prop_assert!((got.scale[a] - want.scale[a]).abs() < 1e-3 * want.scale[a].abs().max(1.0));
-                prop_assert!((got.translation[a] - want.translation[a]).abs() < 1e-3 * scale);
+                prop_assert!((got.rotation_deg[a] - want.rotation_deg[a]).abs() < 0.05 * k, "node {} rot {:?} {:?} k {}", i, got.rotation_deg, want.rotation_deg, k);
+                prop_assert!((got.scale[a] - want.scale[a]).abs() < 1e-3 * k * want.scale[a].abs().max(1.0));
+                prop_assert!((got.translation[a] - want.translation[a]).abs() < 1e-3 * scale * k);
             }
         }
     }
