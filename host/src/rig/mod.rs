@@ -21,7 +21,7 @@ mod schema;
 mod servos;
 mod targets;
 
-pub use convert::{number, AngleUnit};
+pub use convert::{number, AngleUnit, DURATION_RANGE_S};
 
 use armature_core::clip::{ClipIndex, ClipPool};
 use armature_core::dynamixel::control_table::{self as ct, Model};
