@@ -182,6 +182,75 @@ fn the_reach_image_solves_on_the_m4() {
     assert!(reach.sizes.flash() > default_flash, "{reach}");
 }
 
+/// The Cortex-M0 example (`firmware-m0`, `thumbv6m-none-eabi`: no FPU, so every float
+/// operation is compiler-builtins' software single precision) on QEMU's micro:bit: the same
+/// application as the M4F image, so the same wire stream, and goals identical to host
+/// core's. Software floats round as IEEE-754 asks, so identity is expected here too; were
+/// it lost, the first differing tick is named. Needs rustup's thumbv6m target (CI adds it).
+#[test]
+fn the_cortex_m0_example_streams_the_m4s_goals() {
+    const TEST: &str = "the_cortex_m0_example_streams_the_m4s_goals";
+    if !support::toolchain_or_skip(TEST) {
+        return;
+    }
+    if !runner::m0_target_installed() {
+        let why = "rustup has no thumbv6m-none-eabi: rustup target add thumbv6m-none-eabi";
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "{TEST}: CI=true, but {why}"
+        );
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), "SKIPPED {TEST}: {why}");
+        return;
+    }
+    let ticks = runner::DEFAULT_TICKS;
+    let elf = runner::build_firmware_m0(ticks).unwrap_or_else(|e| panic!("{e}"));
+    let out = runner::run_firmware_m0(&elf).expect("run the M0 example");
+    assert_clean_exit(&out);
+    let report = out.report().expect("report");
+    assert_eq!(
+        (report.ticks, report.frames, report.overruns),
+        (ticks, ticks, 0)
+    );
+    assert_eq!(report.uart_bytes, out.uart.len() as u64);
+    let figures = runner::M0Figures {
+        sizes: runner::elf_sizes(&elf).expect("ELF sizes"),
+        report: report.clone(),
+        elf,
+    };
+    eprintln!("{figures}");
+    assert!(figures.calibrated(), "calibration off: {figures}");
+    // 16 KiB of RAM on the micro:bit: statics and the deepest stack fit with room.
+    assert!(
+        figures.sizes.static_ram() + u64::from(report.stack_used_bytes) < 8 * 1024,
+        "{figures}"
+    );
+
+    let packets = support::decode_stream(&out.uart).expect("UART0 carries only Sync Writes/Reads");
+    let stream = support::split_stream(packets).expect("the firmware's stream");
+    assert_eq!(stream.writes.len(), ticks as usize);
+    let expected = support::expected_goal_ticks(ticks);
+    for (tick, (frame, want)) in stream.writes.iter().zip(&expected.frames).enumerate() {
+        assert_eq!(
+            &support::goals_of(frame),
+            want,
+            "tick {tick}: M0 vs host core"
+        );
+    }
+    let read_ticks: Vec<usize> = (0..ticks as usize).step_by(10).collect();
+    assert_eq!(
+        stream.read_ticks, read_ticks,
+        "a Sync Read every tenth tick"
+    );
+    // And byte for byte the M4F image's stream, which the test above checks the same way.
+    let m4 = runner::run_firmware(&firmware(), &RunOptions::default()).expect("run firmware");
+    assert_clean_exit(&m4);
+    assert!(
+        out.uart == m4.uart,
+        "the M0 and M4F images sent different bytes"
+    );
+}
+
 /// A pseudo-terminal: the master to read, the slave's path for QEMU, and the slave kept
 /// open so reads on the master never see the hang-up between openings.
 #[cfg(target_os = "linux")]

@@ -66,7 +66,7 @@ impl Default for BuildOptions {
 
 /// Variables the calling cargo (or the user) may have set that would point Debian's cargo at
 /// the wrong compiler, target folder or flags.
-fn is_leaky_env(key: &str) -> bool {
+pub(crate) fn is_leaky_env(key: &str) -> bool {
     matches!(
         key,
         "RUSTC" | "RUSTC_WRAPPER" | "RUSTC_WORKSPACE_WRAPPER" | "RUSTDOC" | "RUSTFLAGS"

@@ -14,6 +14,8 @@
 //!   on UART0; [`RunOutput::report`] reads the firmware's closing [`Report`], typed, with
 //!   the same crate (`armature-fw-report`) the firmware writes it with.
 //! - [`elf`]: [`elf_sizes`], flash and static RAM from the ELF's section headers.
+//! - [`m0`]: the Cortex-M0 example (`firmware-sim/firmware-m0`, `thumbv6m-none-eabi`),
+//!   built with rustup's toolchain and booted on QEMU's `microbit`: [`measure_m0`].
 //! - [`budget`]: [`measure_budget`] and [`BudgetReport`], those sizes and the report's stack
 //!   depth and instructions per tick against [`BUDGET`]; [`measure_reach`], the reach image's
 //!   instructions per solve.
@@ -28,6 +30,7 @@ pub mod budget;
 pub mod build;
 pub mod elf;
 mod error;
+pub mod m0;
 pub mod qemu;
 pub mod toolchain;
 
@@ -36,7 +39,11 @@ pub use budget::{measure_budget, measure_reach, Budget, BudgetReport, ReachFigur
 pub use build::{build_firmware, elf_path, firmware_dir, firmware_elf_path, BuildOptions};
 pub use elf::{elf_sizes, ElfSizes};
 pub use error::Error;
-pub use qemu::{qemu_command, run_firmware, EmulatedClock, RunOptions, RunOutput, Serial};
+pub use m0::{
+    build_firmware_m0, firmware_m0_dir, m0_target_installed, measure_m0, run_firmware_m0,
+    M0Figures, M0_BIN, M0_TARGET,
+};
+pub use qemu::{qemu_command, run_firmware, EmulatedClock, Machine, RunOptions, RunOutput, Serial};
 pub use toolchain::{
     find_toolchain, install_hint, missing_tools, toolchain_available, MissingTool, Toolchain,
     DEBIAN_PACKAGES,

@@ -1,5 +1,6 @@
-//! The QEMU process: the command line for QEMU's `mps2-an386` (semihosting on stdout,
-//! instruction-counted emulated time), where UART0 goes ([`Serial`]: a capture file or a
+//! The QEMU process: the command line for QEMU's `mps2-an386` or, for the Cortex-M0
+//! example, its `microbit` ([`Machine`]; semihosting on stdout, instruction-counted
+//! emulated time), where UART0 goes ([`Serial`]: a capture file or a
 //! terminal device such as the virtual servo bus's pty), how emulated time passes
 //! ([`EmulatedClock`]), and [`run_firmware`], which boots an ELF, waits for its semihosting
 //! exit or kills it at a timeout, and returns what it printed and sent.
@@ -55,9 +56,33 @@ impl EmulatedClock {
     }
 }
 
+/// The board QEMU emulates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Machine {
+    /// `mps2-an386`, a Cortex-M4F: the firmware (`firmware-sim/firmware`).
+    #[default]
+    Mps2An386,
+    /// `microbit`, an nRF51822 (Cortex-M0): the Cortex-M0 example
+    /// (`firmware-sim/firmware-m0`).
+    Microbit,
+}
+
+impl Machine {
+    /// The `-machine` (and `-cpu`) arguments.
+    pub fn args(self) -> &'static [&'static str] {
+        match self {
+            Machine::Mps2An386 => &["-machine", "mps2-an386", "-cpu", "cortex-m4"],
+            // The nRF51's Cortex-M0 is the machine's only CPU; `-cpu` is left to it.
+            Machine::Microbit => &["-machine", "microbit"],
+        }
+    }
+}
+
 /// How to run the firmware.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct RunOptions {
+    /// The board.
+    pub machine: Machine,
     /// UART0's endpoint.
     pub serial: Serial,
     /// How emulated time passes while the firmware idles.
@@ -70,6 +95,7 @@ pub struct RunOptions {
 impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
+            machine: Machine::Mps2An386,
             serial: Serial::Capture,
             clock: EmulatedClock::Fast,
             timeout: Duration::from_secs(60),
@@ -125,26 +151,24 @@ impl RunOutput {
 pub fn qemu_command(
     qemu: &Path,
     elf: &Path,
+    machine: Machine,
     serial_args: &[String],
     clock: EmulatedClock,
 ) -> Command {
     let mut cmd = Command::new(qemu);
-    cmd.args([
-        "-machine",
-        "mps2-an386",
-        "-cpu",
-        "cortex-m4",
-        "-nographic",
-        "-monitor",
-        "none",
-        "-semihosting-config",
-        "enable=on,target=native",
-        "-icount",
-        clock.icount_arg(),
-    ])
-    .args(serial_args)
-    .arg("-kernel")
-    .arg(elf);
+    cmd.args(machine.args())
+        .args([
+            "-nographic",
+            "-monitor",
+            "none",
+            "-semihosting-config",
+            "enable=on,target=native",
+            "-icount",
+            clock.icount_arg(),
+        ])
+        .args(serial_args)
+        .arg("-kernel")
+        .arg(elf);
     cmd
 }
 
@@ -192,12 +216,18 @@ pub fn run_firmware(elf: &Path, options: &RunOptions) -> Result<RunOutput, Error
             None,
         ),
     };
-    let mut child = qemu_command(&tools.qemu, elf, &serial_args, options.clock)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .map_err(|e| Error::io(format!("starting {}", tools.qemu.display()), e))?;
+    let mut child = qemu_command(
+        &tools.qemu,
+        elf,
+        options.machine,
+        &serial_args,
+        options.clock,
+    )
+    .stdin(Stdio::null())
+    .stdout(Stdio::piped())
+    .stderr(Stdio::piped())
+    .spawn()
+    .map_err(|e| Error::io(format!("starting {}", tools.qemu.display()), e))?;
     let stdout = child.stdout.take().map(read_all_in_thread);
     let stderr = child.stderr.take().map(read_all_in_thread);
     let status = wait_with_timeout(&mut child, options.timeout);
