@@ -1,7 +1,9 @@
 //! `armature-bus` against the virtual servos through the in-memory mock port, with no pty:
 //! ping, Sync Write, Sync Read and Fast Sync Read, every fault kind the simulator injects,
 //! the async variant under `embassy-futures`' `block_on`, and its frames byte for byte
-//! core's codec's. Then the firmware's own start-up and tick (`firmware/src/app.rs`,
+//! core's codec's and, independently, the ROBOTIS e-Manual's examples and frames built here
+//! with the tests' own CRC; the hand (`--hand`) moving a limp servo on the mock port as on
+//! the pty. Then the firmware's own start-up and tick (`firmware/src/app.rs`,
 //! board-neutral) run over the mock port and are checked as the QEMU test checks the
 //! image: the stream decoded by the tests' own decoder, the goals against host core's.
 //!
@@ -325,6 +327,141 @@ fn a_port_that_fails_is_an_error_not_a_panic() {
             .kind(),
         BusErrorKind::PortGone
     );
+}
+
+#[test]
+fn the_hand_moves_a_limp_servo_on_the_mock_port_as_on_the_pty() {
+    // The pty test's path (tests/hand.rs): servo 11 from 1048 to 3048 over the first second
+    // after a client lets it go, given as `--hand` would give it, through the file parser.
+    let paths = armature_sim::parse_hand_file("time_s,11\n0,1048\n1,3048\n", "hand.csv").unwrap();
+    let mut config = BusConfig::new(&IDS, &XM430_W350).unwrap();
+    config.hands = paths;
+    let (sim, port) = VirtualBus::in_memory(config).unwrap();
+    let clock = port.clock();
+    let mut bus: TestBus = Bus::new(port, clock.clone());
+    // Held at the path's first point until let go, however long.
+    clock.advance(Duration::from_secs(5));
+    assert_eq!(bus.present_position(id(11)).unwrap(), Ticks(1048));
+    bus.set_torque(id(11), false).unwrap();
+    let let_go = clock.now();
+    // A quarter of the way, then three quarters: 1048 + 2000 * t, read by Sync Read. The
+    // exact time of the read is the clock's, which has moved on by the exchanges' looks.
+    for (at, want) in [(250, 1548), (750, 2548)] {
+        let wait = (let_go + Duration::from_millis(at)).saturating_sub(clock.now());
+        clock.advance(wait);
+        let got = read_all(&mut bus);
+        let Reading::Position(t) = got[0] else {
+            panic!("servo 11: {got:?}");
+        };
+        // Within the ticks the microseconds of the read itself move it (2 ticks a ms).
+        assert!(
+            (t.0 - want).abs() <= 2,
+            "at {at} ms: {} against {want}",
+            t.0
+        );
+        assert_eq!(
+            sim.read_item(id(11), PRESENT_POSITION),
+            Some(i64::from(t.0))
+        );
+    }
+    // With its goal where it stands and torque on, it holds there against the hand.
+    let held = present(&sim, 11);
+    bus.write(id(11), GOAL_POSITION, &held.0.to_le_bytes())
+        .unwrap();
+    bus.set_torque(id(11), true).unwrap();
+    clock.advance(Duration::from_millis(500));
+    assert_eq!(bus.present_position(id(11)).unwrap(), held);
+}
+
+/// `FF FF FD 00 ...` as bytes.
+fn hex(s: &str) -> Vec<u8> {
+    s.split_whitespace()
+        .map(|b| u8::from_str_radix(b, 16).unwrap())
+        .collect()
+}
+
+/// Builds a frame from the e-Manual's layout with the tests' own bitwise CRC
+/// (`support::crc16`), apart from core's table-driven one: header, ID, length, instruction,
+/// parameters, CRC low then high. No byte stuffing (none of these frames needs it).
+fn frame(id: u8, instruction: u8, params: &[u8]) -> Vec<u8> {
+    let len = (params.len() + 3) as u16;
+    let mut f = vec![0xFF, 0xFF, 0xFD, 0x00, id];
+    f.extend(len.to_le_bytes());
+    f.push(instruction);
+    f.extend(params);
+    let crc = support::crc16(&f);
+    f.extend(crc.to_le_bytes());
+    f
+}
+
+#[test]
+fn every_frame_the_bus_sends_is_the_protocols_byte_for_byte() {
+    // Nobody answers the far end of a pair: the exchanges time out, and what they sent is
+    // taken from the port.
+    let (port, _far) = armature_sim::mock::pair();
+    let clock = port.clock();
+    let mut bus: Bus<MockPort, MockClock, NoPin, 5> = Bus::new(port, clock);
+    let sent = |bus: &mut Bus<MockPort, MockClock, NoPin, 5>| bus.port_mut().take_written();
+    let one = id(1);
+    // The ROBOTIS e-Manual's Protocol 2.0 examples, as printed there.
+    let _ = bus.ping(one);
+    assert_eq!(sent(&mut bus), hex("FF FF FD 00 01 03 00 01 19 4E"), "ping");
+    let _ = bus.read(one, PRESENT_POSITION, &mut [0; 4]);
+    assert_eq!(
+        sent(&mut bus),
+        hex("FF FF FD 00 01 07 00 02 84 00 04 00 1D 15"),
+        "read"
+    );
+    let _ = bus.write(one, GOAL_POSITION, &512u32.to_le_bytes());
+    assert_eq!(
+        sent(&mut bus),
+        hex("FF FF FD 00 01 09 00 03 74 00 00 02 00 00 CA 89"),
+        "write"
+    );
+    bus.write_goals(&[id(1), id(2)], &[Ticks(150), Ticks(170)])
+        .unwrap();
+    assert_eq!(
+        sent(&mut bus),
+        hex("FF FF FD 00 FE 11 00 83 74 00 04 00 01 96 00 00 00 02 AA 00 00 00 82 87"),
+        "sync write"
+    );
+    bus.request_present(&[id(1), id(2)]).unwrap();
+    assert_eq!(
+        sent(&mut bus),
+        hex("FF FF FD 00 FE 09 00 82 84 00 04 00 01 02 CE FA"),
+        "sync read"
+    );
+    // The rest from the layout and the tests' own CRC: the rig's five servos, a goal
+    // of every servo, Torque Enable, and Fast Sync Read (0x8A, Sync Read's parameters).
+    let goals = [0, 4095, 2048, 1, 3000].map(Ticks);
+    bus.write_goals(&ids(), &goals).unwrap();
+    let mut params = vec![116, 0, 4, 0];
+    for (n, g) in IDS.iter().zip(goals) {
+        params.push(*n);
+        params.extend(g.0.to_le_bytes());
+    }
+    assert_eq!(
+        sent(&mut bus),
+        frame(0xFE, 0x83, &params),
+        "sync write of five"
+    );
+    let _ = bus.set_torque(id(13), true);
+    assert_eq!(
+        sent(&mut bus),
+        frame(13, 0x03, &[64, 0, 1]),
+        "torque enable"
+    );
+    for (mode, instruction) in [(ReadMode::Sync, 0x82), (ReadMode::Fast, 0x8A)] {
+        bus.set_read_mode(mode);
+        bus.request_present(&ids()).unwrap();
+        let mut params = vec![132, 0, 4, 0];
+        params.extend(IDS);
+        assert_eq!(
+            sent(&mut bus),
+            frame(0xFE, instruction, &params),
+            "{mode:?}"
+        );
+    }
 }
 
 /// SysTick for the application: each wait is one 10 ms period on the mock's clock.
