@@ -65,6 +65,7 @@ pub enum Interpolation {
 
 /// The interpolation mode alone, for choosing per state or per update.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[non_exhaustive]
 pub enum InterpolationMode {
     /// Hold each key pose until the next (the lab's).
     #[default]

@@ -141,6 +141,8 @@ impl Tally {
             ReachMethod::Analytic => self.analytic += 1,
             ReachMethod::DampedLeastSquares => self.dls += 1,
             ReachMethod::Restarted => self.restarted += 1,
+            // `ReachMethod` is `#[non_exhaustive]`: a new method must get a column here.
+            other => panic!("a method the tally has no column for: {other:?}"),
         }
     }
 

@@ -30,6 +30,7 @@ impl fmt::Display for ClipIndex {
 
 /// What playback does when it runs past one end of a clip.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[non_exhaustive]
 pub enum TerminusAction {
     /// Jump to the other end and keep going the same way.
     #[default]

@@ -101,6 +101,7 @@ impl fmt::Display for ServoId {
 /// An instruction code: the byte after the length field.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[repr(u8)]
+#[non_exhaustive]
 pub enum Instruction {
     /// Ask for model number and firmware version.
     Ping = 0x01,

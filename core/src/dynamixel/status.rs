@@ -11,6 +11,7 @@ use super::{Instruction, ServoId};
 
 /// The error number of a status (bits 0..6 of its error field).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum ErrorNumber {
     /// 1: the instruction failed.
     ResultFail,
@@ -131,6 +132,7 @@ impl fmt::Display for ErrorField {
 
 /// One bit of Hardware Error Status (70), and of Shutdown (63), which uses the same bits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum HardwareError {
     /// Bit 0: input voltage outside the voltage limits.
     InputVoltage,

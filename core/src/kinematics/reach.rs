@@ -603,6 +603,7 @@ fn spread_seed<const L: usize>(
 
 /// How the returned values were found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ReachMethod {
     /// The closed form for a yaw and three pitch joints.
     Analytic,

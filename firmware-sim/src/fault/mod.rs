@@ -167,6 +167,9 @@ fn kind_name(kind: &FaultKind) -> &'static str {
         FaultKind::Hardware(HardwareError::InputVoltage) => "input-voltage",
         FaultKind::Hardware(HardwareError::ElectricalShock) => "electrical-shock",
         FaultKind::Hardware(HardwareError::MotorEncoder) => "motor-encoder",
+        // Core's list of hardware errors may grow (it is `#[non_exhaustive]`); the parser
+        // knows only the five above, so no fault of another kind can be made from text.
+        FaultKind::Hardware(_) => "hardware",
     }
 }
 

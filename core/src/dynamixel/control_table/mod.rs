@@ -182,6 +182,7 @@ pub const fn baud_code(bits_per_second: u32) -> Option<u8> {
 
 /// The values of Operating Mode (11).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum OperatingMode {
     /// 0: current (torque) control.
     Current,
