@@ -9,7 +9,10 @@
 //! [`Planar::with_pitch`] solves for a pitch; [`Planar::seeds`] gives the solutions for a fan
 //! of pitches (or the branches of one pitch), best first, to restart the iteration from.
 
-use super::{clamp, dot, sub, ReachChain, Vec3, Work, DEG, SLOTS};
+use super::solve::Work;
+use super::vector::{clamp, dot, sub};
+use super::{ReachChain, DEG, SLOTS};
+use crate::math::Vec3;
 use core::f32::consts::PI;
 
 /// How close to exact the shape's conditions must hold: angles in degrees, scales, and
@@ -175,7 +178,7 @@ impl Planar {
         let parent = *work.parent(first);
         let t = &start[first];
         let origin = parent.transform_point([t[3], t[4], t[5]]);
-        let axes = [0, 1, 2].map(|k| super::column(&parent, k));
+        let axes = [0, 1, 2].map(|k| super::vector::column(&parent, k));
         for i in 0..3 {
             for j in 0..3 {
                 let want = if i == j { 1.0 } else { 0.0 };

@@ -2,9 +2,10 @@
 //! answers checked against forward kinematics written out here in `f64` (not core's).
 
 use super::*;
-use crate::hierarchy::{Hierarchy, NodeSpec};
+use crate::hierarchy::{Hierarchy, NodeIndex, NodeSpec};
 use crate::pool::{HierarchicalPosePool, PoseIndex};
-use crate::state::Interpolation;
+use crate::pose::{EulerOrder, SpatialPose};
+use crate::state::{HierarchyState, Interpolation};
 
 type M3 = [[f64; 3]; 3];
 
