@@ -6,8 +6,9 @@
 //! the same on every Cortex-M0 and live in `arch.rs`.
 //!
 //! On an RP2040 this module becomes the HAL's set-up: `rp2040_hal::uart::UartPeripheral`
-//! on GPIO0/GPIO1 (its `Reader`/`Writer` implement `embedded_io` with the HAL's `eio`
-//! feature), or, without the HAL, the PL011's DR and FR registers at 0x4003_4000 in
+//! on GPIO0/GPIO1 behind the same `embedded-io` impls below (a few lines over its blocking
+//! write and its non-blocking read, if the HAL version at hand does not implement the
+//! traits itself), or, without the HAL, the PL011's DR and FR registers at 0x4003_4000 in
 //! [`uart_write`] and the receive interrupt, IRQ 20 instead of [`UART_IRQ`].
 #![allow(unsafe_code)]
 
