@@ -120,3 +120,4 @@ pub mod rigs;
 pub mod scene;
 pub mod servo;
 pub mod state;
+pub mod trig;

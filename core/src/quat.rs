@@ -11,7 +11,6 @@
 use crate::math::Vec3;
 use crate::pose::{Channels, EulerOrder};
 
-const DEG_TO_RAD: f32 = core::f32::consts::PI / 180.0;
 const RAD_TO_DEG: f32 = 180.0 / core::f32::consts::PI;
 
 /// Below this cosine of the middle Euler angle the first and last angles turn about one
@@ -37,7 +36,8 @@ impl Quat {
 
     /// The rotation by `deg` degrees about axis 0, 1 or 2 (x, y, z).
     pub fn about_axis(axis: usize, deg: f32) -> Quat {
-        let (s, c) = libm::sincosf(deg * (0.5 * DEG_TO_RAD));
+        // Halving is exact; the sine and cosine of degrees are core's single-precision ones.
+        let (s, c) = crate::trig::sin_cos_deg(deg * 0.5);
         let mut v = [0.0; 3];
         if let Some(slot) = v.get_mut(axis) {
             *slot = s;
@@ -120,7 +120,10 @@ impl Quat {
     /// The inverse of [`Quat::log`]: the unit quaternion of half-angle vector `h`.
     pub fn exp(h: Vec3) -> Quat {
         let theta = libm::sqrtf(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-        let (s, c) = libm::sincosf(theta);
+        // In degrees for core's single-precision sine and cosine: the conversion rounds θ by
+        // half an ulp, which costs sin θ at most about an ulp for the half-angles here (up
+        // to π/2 from log, a few radians in the cubic's differences).
+        let (s, c) = crate::trig::sin_cos_deg(theta * RAD_TO_DEG);
         // sin θ / θ, with its series where the division would lose everything.
         let k = if theta > 1e-4 {
             s / theta

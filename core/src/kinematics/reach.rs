@@ -877,7 +877,7 @@ impl<const L: usize> Work<L> {
             goal: Goal {
                 position: target.position,
                 pitch_deg: target.pitch_deg,
-                pitch_sin: libm::sinf(target.pitch_deg.unwrap_or(0.0) * DEG),
+                pitch_sin: crate::trig::sin_cos_deg(target.pitch_deg.unwrap_or(0.0)).0,
                 weight: chain.length,
             },
             tolerance2: tolerance * tolerance,

@@ -272,7 +272,6 @@ impl fmt::Display for RestoreError {
 
 impl core::error::Error for RestoreError {}
 
-const DEG_TO_RAD: f32 = core::f32::consts::PI / 180.0;
 const RAD_TO_DEG: f32 = 180.0 / core::f32::consts::PI;
 
 /// `r · R(AXIS)` in place, for the sine and cosine of the angle. Right-multiplying by a
@@ -327,7 +326,7 @@ fn axis_rotation<const AXIS: usize>(s: f32, c: f32) -> [[f32; 3]; 3] {
 fn rotation_in<const A: usize, const B: usize, const C: usize>(
     rotation_deg: Vec3,
 ) -> [[f32; 3]; 3] {
-    let sincos = |angle: f32| libm::sincosf(angle * DEG_TO_RAD);
+    let sincos = crate::trig::sin_cos_deg;
     let [ra, rb, rc] = [rotation_deg[A], rotation_deg[B], rotation_deg[C]];
     // Each branch knows which rotations came before it, so that none multiplies by the
     // identity's zeros and ones.

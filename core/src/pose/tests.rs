@@ -63,14 +63,16 @@ fn axis_rotation(axis: usize, s: f32, c: f32) -> [[f32; 3]; 3] {
 }
 
 // The rotation as first written: a full 3x3 product per non-zero axis. The faster
-// form must give the same values (a zero's sign may differ).
+// form must give the same values (a zero's sign may differ). Both take their sines and
+// cosines from `trig`, which its own tests check against libm's double precision: this
+// checks the products.
 fn rotation_by_products(rotation_deg: Vec3, order: EulerOrder) -> [[f32; 3]; 3] {
     let mut r = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     for axis in order.axes() {
         if rotation_deg[axis] == 0.0 {
             continue;
         }
-        let (s, c) = libm::sincosf(rotation_deg[axis] * DEG_TO_RAD);
+        let (s, c) = crate::trig::sin_cos_deg(rotation_deg[axis]);
         let m = axis_rotation(axis, s, c);
         let mut out = [[0.0f32; 3]; 3];
         for (i, row) in out.iter_mut().enumerate() {

@@ -149,7 +149,7 @@ fn axis<const L: usize>(
         let (s, c) = if angle == 0.0 {
             (0.0, 1.0)
         } else {
-            libm::sincosf(angle * DEG)
+            crate::trig::sin_cos_deg(angle)
         };
         // R_A e_B = cos e_B + sin (e_A × e_B), and e_A × e_B is ±e_C.
         let third = axes[2];

@@ -24,7 +24,8 @@ const FAN: usize = 36;
 type V2 = [f32; 2];
 
 fn rot(psi: f32, v: V2) -> V2 {
-    let (s, c) = libm::sincosf(psi);
+    // Core's single-precision sine and cosine take degrees.
+    let (s, c) = crate::trig::sin_cos_deg(psi / DEG);
     [c * v[0] - s * v[1], s * v[0] + c * v[1]]
 }
 
@@ -308,7 +309,7 @@ impl Planar {
             };
         }
         // The arm's point in the plane of the (clamped) yaw, and the target's.
-        let (sy, cy) = libm::sincosf(angles[0] * DEG);
+        let (sy, cy) = crate::trig::sin_cos_deg(angles[0]);
         let (ta, tb, tc) = (tau[self.a], tau[self.b], tau[self.c]);
         let x = tc * cy + self.sigma * tb * sy;
         let out_of_plane = tb * cy - self.sigma * tc * sy;
