@@ -161,6 +161,22 @@ fn build(tree: &[(Option<u16>, SpatialPose)]) -> Hierarchy<16> {
     Hierarchy::from_specs(&specs).unwrap()
 }
 
+/// The relative tolerance of a local matrix that IK recovers as `inverse(parent object) ·
+/// object`: 1e-4, or 16 single-precision epsilons times the parent's condition number
+/// (largest entry of its object matrix times largest of its inverse) when that is larger.
+/// A chain of unequal scales (0.25 along one axis, 4 along another) turned between the
+/// axes makes the condition number reach thousands, and the rounding of the product grows
+/// with it, whatever sines and cosines built the matrices.
+fn ik_tolerance<const N: usize>(s: &HierarchyState<'_, N>, parent: Option<u16>) -> f32 {
+    let largest = |m: &Mat4| m.m.iter().fold(0.0f32, |acc, v| acc.max(v.abs()));
+    let condition = parent.map_or(1.0, |p| {
+        let p = usize::from(p);
+        largest(&s.object().spatial_poses[p].transform)
+            * largest(&s.object_inverse().spatial_poses[p].transform)
+    });
+    f32::max(1e-4, 16.0 * f32::EPSILON * condition)
+}
+
 fn rel_close(a: &Mat4, b: &Mat4) -> bool {
     let scale = b.m.iter().fold(1.0f32, |acc, v| acc.max(v.abs()));
     a.max_abs_diff(b) <= 1e-5 * scale
@@ -184,8 +200,9 @@ proptest! {
         }
     }
 
-    /// IK undoes FK: the local matrices come back (relative tolerance 1e-4), and so do their
-    /// descriptions (angles within 0.05 degrees, scales and translations within 1e-3).
+    /// IK undoes FK: the local matrices come back (relative tolerance 1e-4, widened for a
+    /// node whose parent's object matrix is ill-conditioned, see `ik_tolerance`), and so do
+    /// their descriptions (angles within 0.05 degrees, scales and translations within 1e-3).
     #[test]
     fn ik_of_fk_gives_back_local(tree in tree_strategy(), order in order_strategy()) {
         let h = build(&tree);
@@ -201,7 +218,8 @@ proptest! {
         s.inverse_kinematics(order).unwrap();
         for (i, (got, want)) in s.local().spatial_poses.iter().zip(&before).enumerate() {
             let scale = want.transform.m.iter().fold(1.0f32, |acc, v| acc.max(v.abs()));
-            prop_assert!(got.transform.max_abs_diff(&want.transform) <= 1e-4 * scale, "node {}", i);
+            let tolerance = ik_tolerance(&s, tree[i].0) * scale;
+            prop_assert!(got.transform.max_abs_diff(&want.transform) <= tolerance, "node {}", i);
             for a in 0..3 {
                 prop_assert!((got.rotation_deg[a] - want.rotation_deg[a]).abs() < 0.05, "node {} rot {:?} {:?}", i, got.rotation_deg, want.rotation_deg);
                 prop_assert!((got.scale[a] - want.scale[a]).abs() < 1e-3 * want.scale[a].abs().max(1.0));
