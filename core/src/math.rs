@@ -82,7 +82,10 @@ impl Mat4 {
     /// Forward kinematics is one of these per node, so its shape follows the target: with
     /// 4-float SIMD (SSE2, NEON, wasm simd128) each column is one vector expression over all
     /// four rows, the last row coming out `0 0 0 1` from `self`'s own; without (a Cortex-M4F)
-    /// only the three rows that vary are computed. Both give the same values.
+    /// only the three rows that vary are computed. Both give the same bits, but for the sign
+    /// of the last row's zeros: with four rows `0 · (negative)` leaves -0 there. Nothing reads
+    /// those lanes, and making them +0 (adding +0 to each linear column) cost forward
+    /// kinematics one dependent addition per product, a twelfth of the arm's FK time.
     #[inline(always)]
     pub fn mul_affine(&self, rhs: &Mat4) -> Mat4 {
         #[cfg(any(
@@ -112,13 +115,9 @@ impl Mat4 {
             let b0 = b[c * 4];
             let b1 = b[c * 4 + 1];
             let b2 = b[c * 4 + 2];
-            // With four rows, adding +0 turns the -0 that 0 · (negative) leaves in the last
-            // row into +0; with three, adding -0 changes nothing and compiles to nothing.
-            // Either way every row is the same expression, which SIMD needs.
-            let zero = if ROWS == 4 { 0.0 } else { -0.0 };
             for r in 0..ROWS {
-                let t = if c == 3 { a[12 + r] } else { zero };
-                out[c * 4 + r] = a[r] * b0 + a[4 + r] * b1 + a[8 + r] * b2 + t;
+                let sum = a[r] * b0 + a[4 + r] * b1 + a[8 + r] * b2;
+                out[c * 4 + r] = if c == 3 { sum + a[12 + r] } else { sum };
             }
         }
         Mat4 { m: out }
@@ -254,12 +253,17 @@ mod tests {
                 .iter()
                 .zip(&reference.m)
                 .all(|(x, y)| x.to_bits() == y.to_bits()));
-            // The four-row form: the same values (a zero may come out +0 where three rows
-            // give -0), and a last row of +0 and 1.
+            // The four-row form: the same bits in the three rows that vary, and a last row
+            // of zeros (either sign) and 1.
             let four = a.mul_affine_rows::<4>(&b);
-            assert_eq!(four, reference);
+            for c in 0..4 {
+                for r in 0..3 {
+                    let (x, y) = (four.m[c * 4 + r], reference.m[c * 4 + r]);
+                    assert_eq!(x.to_bits(), y.to_bits(), "{four:?}");
+                }
+            }
             for i in [3, 7, 11] {
-                assert_eq!(four.m[i].to_bits(), 0, "{four:?}");
+                assert_eq!(four.m[i], 0.0, "{four:?}");
             }
             assert_eq!(four.m[15].to_bits(), 1.0f32.to_bits(), "{four:?}");
             assert_eq!(a.mul_affine(&b), reference);
