@@ -195,6 +195,7 @@ impl From<KinematicsError> for StateError {
 pub struct HierarchyState<'h, const N: usize> {
     hierarchy: &'h Hierarchy<N>,
     rotations: RotationBlend,
+    built: Built,
     sample: [SpatialPose; N],
     local: [SpatialPose; N],
     object: [SpatialPose; N],
@@ -206,6 +207,69 @@ fn at(d: Option<&[SpatialPose]>, i: usize) -> SpatialPose {
     d.and_then(|d| d.get(i))
         .copied()
         .unwrap_or(SpatialPose::IDENTITY)
+}
+
+/// Key pose `pose`'s deltas, `None` for pose 0: the base pose taken as a key pose is "no
+/// change", the identity delta (the lab shows "identity" as the key pose of a state in the
+/// base pose).
+fn key_delta<'p, const N: usize, const P: usize>(
+    pool: &'p HierarchicalPosePool<'_, N, P>,
+    pose: PoseIndex,
+) -> Result<Option<&'p [SpatialPose]>, StateError> {
+    if pose == PoseIndex::BASE {
+        return Ok(None);
+    }
+    pool.pose(pose)
+        .map(|p| Some(p.spatial_poses))
+        .ok_or(StateError::PoseOutOfRange { pose })
+}
+
+/// [`at`] by reference, so that a blend reads only the fields it needs.
+fn at_ref(d: Option<&[SpatialPose]>, i: usize) -> &SpatialPose {
+    match d.and_then(|d| d.get(i)) {
+        Some(p) => p,
+        None => &SpatialPose::IDENTITY,
+    }
+}
+
+/// How [`HierarchyState::update`] makes the sample in one pass: a key pose copied, or two
+/// blended angle by angle by `u` (already eased and in `0..=1`).
+#[derive(Clone, Copy)]
+enum Sampling<'a> {
+    Copy(Option<&'a [SpatialPose]>),
+    Blend(Option<&'a [SpatialPose]>, Option<&'a [SpatialPose]>, f32),
+}
+
+/// The Euler order in which [`HierarchyState::update`] last built every local matrix from
+/// its description and every object matrix from those, or `None` once anything else may
+/// have written the local or object poses (every other method that can clears it). While it
+/// holds, a node whose new local description equals the stored one, bit for bit, already
+/// has its matrix, and so does its object matrix when its parent's did not move: update
+/// skips them. Not a cache beside the state: the state's own poses, trusted only while no
+/// one else has had them.
+#[derive(Clone, Copy, Debug)]
+struct Built(Option<EulerOrder>);
+
+/// Two states are equal when their poses are, whichever of them update could skip work in.
+impl PartialEq for Built {
+    fn eq(&self, _: &Built) -> bool {
+        true
+    }
+}
+
+/// True when the two descriptions are the same bits (so a -0 for a +0 counts as a change:
+/// the matrix would differ in the sign of a zero). The differences are or-ed together and
+/// tested once: nine branchless operations in registers rather than an array comparison,
+/// which the compiler turns into a call to `memcmp`.
+#[inline(always)]
+fn same_description(a: &SpatialPose, b: &SpatialPose) -> bool {
+    let mut diff = 0u32;
+    for k in 0..3 {
+        diff |= a.rotation_deg[k].to_bits() ^ b.rotation_deg[k].to_bits();
+        diff |= a.scale[k].to_bits() ^ b.scale[k].to_bits();
+        diff |= a.translation[k].to_bits() ^ b.translation[k].to_bits();
+    }
+    diff == 0
 }
 
 /// A multi-axis joint's rotation delta blended as quaternions of its local rotations
@@ -240,6 +304,7 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
         HierarchyState {
             hierarchy,
             rotations: RotationBlend::EulerAngles,
+            built: Built(None),
             sample: [SpatialPose::IDENTITY; N],
             local: [SpatialPose::IDENTITY; N],
             object: [SpatialPose::IDENTITY; N],
@@ -300,12 +365,14 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
 
     /// The local-space pose, writable.
     pub fn local_mut(&mut self) -> HierarchicalPoseMut<'_> {
+        self.built = Built(None);
         let n = self.count();
         HierarchicalPoseMut::new(&mut self.local[..n])
     }
 
     /// The object-space pose, writable.
     pub fn object_mut(&mut self) -> HierarchicalPoseMut<'_> {
+        self.built = Built(None);
         let n = self.count();
         HierarchicalPoseMut::new(&mut self.object[..n])
     }
@@ -337,16 +404,7 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
     ) -> Result<(), StateError> {
         self.check_pool(pool)?;
         let n = self.count();
-        // Pose 0 is the base pose; taken as a key pose it is "no change", the identity
-        // delta (the lab shows "identity" as the key pose of a state in the base pose).
-        let delta = |pose: PoseIndex| -> Result<Option<&[SpatialPose]>, StateError> {
-            if pose == PoseIndex::BASE {
-                return Ok(None);
-            }
-            pool.pose(pose)
-                .map(|p| Some(p.spatial_poses))
-                .ok_or(StateError::PoseOutOfRange { pose })
-        };
+        let delta = |pose: PoseIndex| key_delta(pool, pose);
         match how {
             Interpolation::Step(key) => {
                 let src = delta(key)?;
@@ -456,10 +514,7 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
         mut blend: impl FnMut(usize, Channels, Option<(Vec3, EulerOrder)>) -> SpatialPose,
     ) {
         let n = self.count();
-        let quaternions = self.rotations == RotationBlend::Quaternion
-            && pool.has_multi_axis_rotations()
-            && u > 0.0
-            && u < 1.0;
+        let quaternions = self.blends_quaternions(pool, u);
         let base = pool.base_pose().spatial_poses;
         let order = pool.euler_order();
         for (i, (sample, ch)) in self.sample[..n]
@@ -483,12 +538,27 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
         }
     }
 
+    /// True when a blend at `u` turns multi-axis rotations as quaternions: a state that
+    /// says so, a pool with such nodes, strictly between the keys (at `u` 0 and 1 the keys
+    /// are exact already).
+    fn blends_quaternions<const P: usize>(
+        &self,
+        pool: &HierarchicalPosePool<'_, N, P>,
+        u: f32,
+    ) -> bool {
+        self.rotations == RotationBlend::Quaternion
+            && pool.has_multi_axis_rotations()
+            && u > 0.0
+            && u < 1.0
+    }
+
     /// Phase 2: local pose = base pose ∘ sample pose.
     pub fn concat<const P: usize>(
         &mut self,
         pool: &HierarchicalPosePool<'_, N, P>,
     ) -> Result<(), StateError> {
         self.check_pool(pool)?;
+        self.built = Built(None);
         let base = pool.base_pose().spatial_poses;
         let channels = pool.all_channels();
         let n = self.count();
@@ -514,31 +584,138 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
 
     /// Phase 3: rebuild the local matrices from their descriptions.
     pub fn convert(&mut self, order: EulerOrder) {
+        self.built = Built(None);
         let n = self.count();
         HierarchicalPoseMut::new(&mut self.local[..n]).convert(order);
     }
 
     /// Phase 4: object space from local space.
     pub fn forward_kinematics(&mut self) {
+        self.built = Built(None);
         kinematics::forward_kinematics(self.hierarchy, &self.local, &mut self.object);
     }
 
     /// Forward kinematics for one node and its descendants only.
     pub fn forward_kinematics_subtree(&mut self, root: NodeIndex) {
+        self.built = Built(None);
         kinematics::forward_kinematics_subtree(self.hierarchy, root, &self.local, &mut self.object);
     }
 
     /// The four phases in order: interpolate, concatenate, convert, forward kinematics.
+    ///
+    /// Step, lerp and smoothstep blended angle by angle run them node by node in one pass,
+    /// and skip what did not change since the last update: a node whose local description
+    /// comes out the same bits keeps its local matrix, and its object matrix too unless its
+    /// parent's moved. The result is the phases' one after the other, bit for bit; anything
+    /// that writes the local or object poses in between (their `_mut` views, the phases
+    /// alone, inverse kinematics) makes the next update rebuild every node.
     pub fn update<const P: usize>(
         &mut self,
         pool: &HierarchicalPosePool<'_, N, P>,
         how: Interpolation,
     ) -> Result<(), StateError> {
+        self.check_pool(pool)?;
+        let sampling = match how {
+            Interpolation::Step(key) => Some(Sampling::Copy(key_delta(pool, key)?)),
+            Interpolation::Lerp { from, to, u } => Some(Sampling::Blend(
+                key_delta(pool, from)?,
+                key_delta(pool, to)?,
+                curve::unit(u),
+            )),
+            Interpolation::Smoothstep { from, to, u } => Some(Sampling::Blend(
+                key_delta(pool, from)?,
+                key_delta(pool, to)?,
+                smoothstep(u),
+            )),
+            Interpolation::Cubic { .. } => None,
+        };
+        // One pass per kind of sampling, each with its own closure, so that the loop does
+        // not decide between copying and blending at every node.
+        match sampling {
+            Some(Sampling::Blend(_, _, u)) if self.blends_quaternions(pool, u) => {}
+            Some(Sampling::Copy(src)) => {
+                self.update_in_one_pass(pool, |i, _, sample| {
+                    *sample = *at_ref(src, i);
+                    *sample
+                });
+                return Ok(());
+            }
+            Some(Sampling::Blend(x, y, u)) => {
+                self.update_in_one_pass(pool, |i, ch, sample| {
+                    let out = if ch == Channels::NONE {
+                        SpatialPose::IDENTITY
+                    } else {
+                        at_ref(x, i).lerp(at_ref(y, i), u)
+                    };
+                    // Field by field, as in fill_sample.
+                    sample.transform = Mat4::IDENTITY;
+                    sample.rotation_deg = out.rotation_deg;
+                    sample.scale = out.scale;
+                    sample.translation = out.translation;
+                    out
+                });
+                return Ok(());
+            }
+            None => {}
+        }
         self.interpolate(pool, how)?;
         self.concat(pool)?;
         self.convert(pool.euler_order());
         self.forward_kinematics();
+        self.built = Built(Some(pool.euler_order()));
         Ok(())
+    }
+
+    /// The four phases node by node, for step and the angle-by-angle blends; see
+    /// [`HierarchyState::update`].
+    fn update_in_one_pass<const P: usize>(
+        &mut self,
+        pool: &HierarchicalPosePool<'_, N, P>,
+        mut sample_node: impl FnMut(usize, Channels, &mut SpatialPose) -> SpatialPose,
+    ) {
+        let base = pool.base_pose().spatial_poses;
+        let channels = pool.all_channels();
+        let order = pool.euler_order();
+        let nodes = self.hierarchy.nodes();
+        let n = self
+            .count()
+            .min(base.len())
+            .min(channels.len())
+            .min(nodes.len());
+        let built = self.built.0 == Some(order);
+        // Which nodes' object matrices this pass rebuilt (their children's must follow).
+        let mut moved = [false; N];
+        for i in 0..n {
+            let (ch, b) = (channels[i], &base[i]);
+            // Phase 1, the sample, written and handed on to phase 2 from registers rather
+            // than read back through loads that would straddle the stores.
+            let sv = sample_node(i, ch, &mut self.sample[i]);
+            // Phase 2, the local description; phase 3 only when it changed.
+            let l = if ch == Channels::NONE {
+                *b
+            } else {
+                b.concat(&sv)
+            };
+            let local = &mut self.local[i];
+            let changed = !(built && same_description(&l, local));
+            if changed {
+                local.rotation_deg = l.rotation_deg;
+                local.scale = l.scale;
+                local.translation = l.translation;
+                local.transform = l.transform_in(order);
+            }
+            // Phase 4 when the local matrix or the parent's object matrix changed.
+            let parent = nodes[i].parent.map(NodeIndex::get);
+            if changed || parent.is_some_and(|p| moved[p]) {
+                moved[i] = true;
+                let (done, rest) = self.object.split_at_mut(i);
+                rest[0].transform = match parent {
+                    None => local.transform,
+                    Some(p) => done[p].transform.mul_affine(&local.transform),
+                };
+            }
+        }
+        self.built = Built(Some(order));
     }
 
     /// The object-space inverse of every node, from the object pose.
@@ -550,6 +727,7 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
     /// Inverse kinematics: local matrices from the object pose (computes the object-space
     /// inverse first), then the local descriptions restored from those matrices.
     pub fn inverse_kinematics(&mut self, order: EulerOrder) -> Result<(), StateError> {
+        self.built = Built(None);
         self.update_object_inverse()?;
         kinematics::inverse_kinematics(
             self.hierarchy,

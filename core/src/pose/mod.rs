@@ -501,15 +501,21 @@ impl SpatialPose {
 
     /// Rebuilds the matrix from the description: T·R·S, R in `order`.
     pub fn convert(&mut self, order: EulerOrder) {
+        self.transform = self.transform_in(order);
+    }
+
+    /// The matrix of the description, T·R·S with R in `order` (what convert stores).
+    #[inline(always)]
+    pub fn transform_in(&self, order: EulerOrder) -> Mat4 {
         let r = rotation_matrix(self.rotation_deg, order);
         let s = self.scale;
         let t = self.translation;
-        self.transform = Mat4::from_cols(
+        Mat4::from_cols(
             [r[0][0] * s[0], r[1][0] * s[0], r[2][0] * s[0], 0.0],
             [r[0][1] * s[1], r[1][1] * s[1], r[2][1] * s[1], 0.0],
             [r[0][2] * s[2], r[1][2] * s[2], r[2][2] * s[2], 0.0],
             [t[0], t[1], t[2], 1.0],
-        );
+        )
     }
 
     /// The description of an affine T·R·S `matrix` for `order`: the reverse of convert
