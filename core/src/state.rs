@@ -629,31 +629,10 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
             )),
             Interpolation::Cubic { .. } => None,
         };
-        // One pass per kind of sampling, each with its own closure, so that the loop does
-        // not decide between copying and blending at every node.
         match sampling {
             Some(Sampling::Blend(_, _, u)) if self.blends_quaternions(pool, u) => {}
-            Some(Sampling::Copy(src)) => {
-                self.update_in_one_pass(pool, |i, _, sample| {
-                    *sample = *at_ref(src, i);
-                    *sample
-                });
-                return Ok(());
-            }
-            Some(Sampling::Blend(x, y, u)) => {
-                self.update_in_one_pass(pool, |i, ch, sample| {
-                    let out = if ch == Channels::NONE {
-                        SpatialPose::IDENTITY
-                    } else {
-                        at_ref(x, i).lerp(at_ref(y, i), u)
-                    };
-                    // Field by field, as in fill_sample.
-                    sample.transform = Mat4::IDENTITY;
-                    sample.rotation_deg = out.rotation_deg;
-                    sample.scale = out.scale;
-                    sample.translation = out.translation;
-                    out
-                });
+            Some(sampling) => {
+                self.update_in_one_pass(pool, sampling);
                 return Ok(());
             }
             None => {}
@@ -671,7 +650,7 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
     fn update_in_one_pass<const P: usize>(
         &mut self,
         pool: &HierarchicalPosePool<'_, N, P>,
-        mut sample_node: impl FnMut(usize, Channels, &mut SpatialPose) -> SpatialPose,
+        sampling: Sampling<'_>,
     ) {
         let base = pool.base_pose().spatial_poses;
         let channels = pool.all_channels();
@@ -688,8 +667,30 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
         for i in 0..n {
             let (ch, b) = (channels[i], &base[i]);
             // Phase 1, the sample, written and handed on to phase 2 from registers rather
-            // than read back through loads that would straddle the stores.
-            let sv = sample_node(i, ch, &mut self.sample[i]);
+            // than read back through loads that would straddle the stores. One loop for
+            // both kinds of sampling (a branch the predictor always gets right): a loop
+            // apiece would hold a second copy of convert's six Euler orders, 1 KB of the
+            // firmware's flash.
+            let sample = &mut self.sample[i];
+            let sv = match sampling {
+                Sampling::Copy(src) => {
+                    *sample = *at_ref(src, i);
+                    *sample
+                }
+                Sampling::Blend(x, y, u) => {
+                    let out = if ch == Channels::NONE {
+                        SpatialPose::IDENTITY
+                    } else {
+                        at_ref(x, i).lerp(at_ref(y, i), u)
+                    };
+                    // Field by field, as in fill_sample.
+                    sample.transform = Mat4::IDENTITY;
+                    sample.rotation_deg = out.rotation_deg;
+                    sample.scale = out.scale;
+                    sample.translation = out.translation;
+                    out
+                }
+            };
             // Phase 2, the local description; phase 3 only when it changed.
             let l = if ch == Channels::NONE {
                 *b

@@ -47,7 +47,10 @@ const C3: f32 = 2.443_315_7e-5;
 /// Within 2 units in the last place of the exact values over all finite `x` (the test
 /// measures it), exact at multiples of 90° (0, ±1, and +0 for the zeros, not ±tiny), and
 /// `(NaN, NaN)` for an infinite or NaN `x`. Zero gives exactly `(0, 1)`.
-#[inline]
+// Never inlined: each copy of convert's six Euler orders calls it from 30 places, and with
+// a copy of it at each the firmware's image was 3.4 KB larger (44,620 B against 41,204);
+// the call costs a few instructions per angle.
+#[inline(never)]
 pub fn sin_cos_deg(x: f32) -> (f32, f32) {
     if x.abs() < FLOAT_REDUCTION_LIMIT {
         reduced(x)
