@@ -39,6 +39,7 @@ fn rig<const N: usize, const P: usize>(
     let mut floor = f.floor::<glam::Affine3A>();
     g.bench_function("floor_glam", |b| b.iter(|| floor.run()));
     g.bench_function("update", |b| b.iter(|| f.update()));
+    g.bench_function("update_moving", |b| b.iter(|| f.update_moving()));
     if let Some(mut peer) = peer {
         g.bench_function("k_update", |b| b.iter(|| peer.update()));
     }

@@ -42,47 +42,63 @@ impl Mode {
 /// The blend parameter of [`Mode::Lerp`].
 pub const LERP_U: f32 = 0.37;
 
+/// How many frames [`Fixture::update_moving`] cycles through.
+pub const MOVING_FRAMES: u32 = 64;
+
 /// One rig, one interpolation, and the state they update.
 #[derive(Clone, Debug)]
 pub struct Fixture<const N: usize, const P: usize> {
     pool: &'static HierarchicalPosePool<'static, N, P>,
     how: Interpolation,
     state: HierarchyState<'static, N>,
+    /// The key pose [`Fixture::update_moving`] alternates with in step.
+    other: PoseIndex,
+    /// The frame [`Fixture::update_moving`] showed last.
+    frame: u32,
 }
 
 /// The OpenManipulator-X (5 joints). Step shows "reach_forward" (it moves four joints);
 /// lerp blends "reach_forward" into "look_left" (together they move all five).
 pub fn arm(mode: Mode) -> Fixture<{ omx::NODE_COUNT }, { omx::POSE_COUNT }> {
-    Fixture::new(&omx::POOL, interpolation(mode, PoseIndex(1), PoseIndex(2)))
+    Fixture::new(&omx::POOL, mode, PoseIndex(1), PoseIndex(2))
 }
 
 /// The reference humanoid (32 joints). Step shows "arms_raised"; lerp blends
 /// "arms_raised" into "knee_bend".
 pub fn humanoid(mode: Mode) -> Fixture<{ hum::NODE_COUNT }, { hum::POSE_COUNT }> {
-    Fixture::new(&hum::POOL, interpolation(mode, PoseIndex(1), PoseIndex(2)))
-}
-
-fn interpolation(mode: Mode, from: PoseIndex, to: PoseIndex) -> Interpolation {
-    match mode {
-        Mode::Step => Interpolation::Step(from),
-        Mode::Lerp => Interpolation::Lerp {
-            from,
-            to,
-            u: LERP_U,
-        },
-    }
+    Fixture::new(&hum::POOL, mode, PoseIndex(1), PoseIndex(2))
 }
 
 impl<const N: usize, const P: usize> Fixture<N, P> {
-    /// The fixture with its state updated once, so each phase alone has valid input.
+    /// The fixture of `mode` (step to `from`, or lerp from `from` to `to`), with its
+    /// state updated once, so each phase alone has valid input.
     ///
     /// # Panics
     ///
     /// When the update fails (a broken built-in rig).
-    pub fn new(pool: &'static HierarchicalPosePool<'static, N, P>, how: Interpolation) -> Self {
+    pub fn new(
+        pool: &'static HierarchicalPosePool<'static, N, P>,
+        mode: Mode,
+        from: PoseIndex,
+        to: PoseIndex,
+    ) -> Self {
+        let how = match mode {
+            Mode::Step => Interpolation::Step(from),
+            Mode::Lerp => Interpolation::Lerp {
+                from,
+                to,
+                u: LERP_U,
+            },
+        };
         let mut state = HierarchyState::new(pool.hierarchy());
         state.update(pool, how).expect("built-in rig updates");
-        Fixture { pool, how, state }
+        Fixture {
+            pool,
+            how,
+            state,
+            other: to,
+            frame: 0,
+        }
     }
 
     /// Number of joints (the "per joint" divisor).
@@ -143,7 +159,35 @@ impl<const N: usize, const P: usize> Fixture<N, P> {
         black_box(&self.state);
     }
 
-    /// The sines and cosines that convert computes, alone: one `libm::sincosf` per
+    /// The four phases on a frame unlike the last: lerp moves `u` to the next of
+    /// [`MOVING_FRAMES`] values spread over (0, 1), step alternates between its key pose
+    /// and the one lerp blends into. Every angle that differs between the two key poses
+    /// then changes every frame, so the update can skip only the nodes that hold still
+    /// (none on the arm), where [`Fixture::update`], showing the same frame again, finds
+    /// every node as it left it.
+    ///
+    /// # Panics
+    ///
+    /// When the update fails (it cannot for the fixtures this module builds).
+    #[inline]
+    pub fn update_moving(&mut self) {
+        self.frame = (self.frame + 1) % MOVING_FRAMES;
+        let how = match self.how {
+            Interpolation::Lerp { from, to, .. } => Interpolation::Lerp {
+                from,
+                to,
+                u: (self.frame as f32 + 0.5) / MOVING_FRAMES as f32,
+            },
+            Interpolation::Step(_) if self.frame % 2 == 1 => Interpolation::Step(self.other),
+            how => how,
+        };
+        self.state
+            .update(black_box(self.pool), black_box(how))
+            .expect("built-in rig updates");
+        black_box(&self.state);
+    }
+
+    /// The sines and cosines that convert computes, alone: one `trig::sin_cos_deg` per
     /// non-zero Euler angle of the local pose (convert skips zero angles), so that convert's
     /// time can be split into trigonometry and the rest.
     #[inline]
@@ -151,7 +195,7 @@ impl<const N: usize, const P: usize> Fixture<N, P> {
         for pose in black_box(&self.state).local().spatial_poses {
             for angle in pose.rotation_deg {
                 if angle != 0.0 {
-                    black_box(libm::sincosf(angle * (core::f32::consts::PI / 180.0)));
+                    black_box(armature_core::trig::sin_cos_deg(angle));
                 }
             }
         }

@@ -14,7 +14,7 @@ pub mod fixture;
 
 /// Every workload the probe runs and the report tabulates, in table order (named
 /// `{rig}_{mode}/{workload}` in criterion's and the probe's output).
-pub const WORKLOADS: [&str; 11] = [
+pub const WORKLOADS: [&str; 12] = [
     "interpolate",
     "concat",
     "convert",
@@ -25,6 +25,7 @@ pub const WORKLOADS: [&str; 11] = [
     "floor_square",
     "floor_glam",
     "update",
+    "update_moving",
     "k_update",
 ];
 pub mod floor;

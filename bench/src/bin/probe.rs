@@ -74,6 +74,7 @@ fn run_fixture<const N: usize, const P: usize>(
             repeat(iterations, || floor.run());
         }
         "update" => repeat(iterations, || f.update()),
+        "update_moving" => repeat(iterations, || f.update_moving()),
         "k_update" => {
             let mut peer = peer.ok_or("k_update exists for the arm only")?;
             repeat(iterations, || peer.update());

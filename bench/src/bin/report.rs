@@ -50,9 +50,12 @@ const ROWS: [Row; 4] = [
 /// k's chain has the arm's four joints and a fixed end effector: the same five nodes.
 const PEER_JOINTS: usize = 5;
 
-/// The goals of issue 8.
-const FK_FLOOR_GOAL: f64 = 1.5;
-const K_SPEEDUP_GOAL: f64 = 10.0;
+/// The goals of issue 18 (core against `k`): FK within this factor of the floor, the arm's
+/// update this many times faster than k's, the humanoid's update in at most this many
+/// nanoseconds per joint.
+const FK_FLOOR_GOAL: f64 = 1.1;
+const K_SPEEDUP_GOAL: f64 = 20.0;
+const HUMANOID_NS_PER_JOINT_GOAL: f64 = 8.0;
 
 /// One measurement per workload of a row: nanoseconds or instructions per run.
 #[derive(Default, Clone, Copy)]
@@ -67,6 +70,7 @@ struct Measures {
     floor_square: Option<f64>,
     floor_glam: Option<f64>,
     update: Option<f64>,
+    update_moving: Option<f64>,
     k_update: Option<f64>,
 }
 
@@ -83,6 +87,7 @@ impl Measures {
             floor_square: get("floor_square"),
             floor_glam: get("floor_glam"),
             update: get("update"),
+            update_moving: get("update_moving"),
             k_update: if row.peer { get("k_update") } else { None },
         }
     }
@@ -107,6 +112,10 @@ impl Measures {
 
     fn k_over_update(&self) -> Option<f64> {
         Some(self.k_update? / self.update?)
+    }
+
+    fn k_over_update_moving(&self) -> Option<f64> {
+        Some(self.k_update? / self.update_moving?)
     }
 }
 
@@ -152,13 +161,16 @@ fn ratio(v: Option<f64>) -> String {
 fn table(out: &mut String, unit: &str, rows: &[(&Row, Measures)], digits: usize) {
     let _ = writeln!(
         out,
-        "| rig | joints | mode | interpolate | concat | convert | sin/cos | FK | floor | FK / floor | update | k update | k / armature |"
+        "| rig | joints | mode | interpolate | concat | convert | sin/cos | FK | floor | FK / floor | update | update, moving | k update | k / armature | k / armature, moving |"
     );
-    let _ = writeln!(out, "|---|--:|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|");
+    let _ = writeln!(
+        out,
+        "|---|--:|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
+    );
     for (row, m) in rows {
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             row.rig,
             row.joints,
             row.mode,
@@ -170,13 +182,18 @@ fn table(out: &mut String, unit: &str, rows: &[(&Row, Measures)], digits: usize)
             cell(m.floor(), row.joints, digits),
             ratio(m.fk_over_floor()),
             cell(m.update, row.joints, digits),
+            cell(m.update_moving, row.joints, digits),
             cell(m.k_update, PEER_JOINTS, digits),
             ratio(m.k_over_update()),
+            ratio(m.k_over_update_moving()),
         );
     }
     let _ = writeln!(
         out,
-        "\n{unit} per joint (the workload's total over its joint count); ratios are of totals."
+        "\n{unit} per joint (the workload's total over its joint count); ratios are of totals. \
+         \"update\" shows the same frame again, as k's update does, so armature skips every node \
+         (nothing changed); \"update, moving\" shows a new frame each time (lerp sweeps `u`, \
+         step alternates two key poses), so every node whose angle moves is rebuilt."
     );
     let _ = writeln!(
         out,
@@ -197,7 +214,14 @@ fn table(out: &mut String, unit: &str, rows: &[(&Row, Measures)], digits: usize)
     }
 }
 
-fn goals(out: &mut String, what: &str, rows: &[(&Row, Measures)]) {
+/// The least of `f` over the rows where it exists.
+fn least(rows: &[(&Row, Measures)], f: impl Fn(&Measures) -> Option<f64>) -> Option<f64> {
+    rows.iter().filter_map(|(_, m)| f(m)).reduce(f64::min)
+}
+
+/// The goals under a table, met or missed as measured. `per_joint_ns` when the table's
+/// unit is nanoseconds (the humanoid's goal is a time).
+fn goals(out: &mut String, what: &str, rows: &[(&Row, Measures)], per_joint_ns: bool) {
     let worst_fk = rows
         .iter()
         .filter_map(|(_, m)| m.fk_over_floor())
@@ -221,9 +245,39 @@ fn goals(out: &mut String, what: &str, rows: &[(&Row, Measures)]) {
     if let Some(k) = least_k {
         let _ = writeln!(
             out,
-            "- arm update at least {K_SPEEDUP_GOAL}x faster than k's ({what}): {} (least {k:.2}x)",
+            "- arm update at least {K_SPEEDUP_GOAL}x faster than k's, the same frame again \
+             ({what}): {} (least {k:.2}x)",
             verdict(k >= K_SPEEDUP_GOAL)
         );
+    }
+    if let Some(k) = least(rows, Measures::k_over_update_moving) {
+        let _ = writeln!(
+            out,
+            "- arm update at least {K_SPEEDUP_GOAL}x faster than k's, a new frame each time \
+             ({what}): {} (least {k:.2}x)",
+            verdict(k >= K_SPEEDUP_GOAL)
+        );
+    }
+    if per_joint_ns {
+        let humanoid = |f: fn(&Measures) -> Option<f64>| {
+            rows.iter()
+                .filter(|(row, _)| row.rig == "humanoid")
+                .filter_map(|(row, m)| Some(f(m)? / row.joints as f64))
+                .reduce(f64::max)
+        };
+        for (which, worst) in [
+            ("the same frame again", humanoid(|m| m.update)),
+            ("a new frame each time", humanoid(|m| m.update_moving)),
+        ] {
+            if let Some(w) = worst {
+                let _ = writeln!(
+                    out,
+                    "- humanoid update at most {HUMANOID_NS_PER_JOINT_GOAL} ns per joint, \
+                     {which} ({what}): {} (worst {w:.2} ns)",
+                    verdict(w <= HUMANOID_NS_PER_JOINT_GOAL)
+                );
+            }
+        }
     }
 }
 
@@ -289,7 +343,7 @@ fn main() -> ExitCode {
     let _ = writeln!(
         out,
         "Each phase alone (interpolate, concatenate, convert, FK), the sines and cosines \
-         inside convert alone (one `libm::sincosf` per non-zero angle), the same FK products \
+         inside convert alone (one `trig::sin_cos_deg` per non-zero angle), the same FK products \
          on bare arrays (the floor), the four-phase update, and k 0.32's \
          `set_joint_positions` + `update_transforms` of the same arm chain in `f32` \
          (k / armature divides it by armature's update; k exists for the arm only).\n"
@@ -297,7 +351,7 @@ fn main() -> ExitCode {
     let _ = writeln!(out, "### Time (criterion median, ns)\n");
     table(&mut out, "Nanoseconds", &times, 1);
     let _ = writeln!(out);
-    goals(&mut out, "time", &times);
+    goals(&mut out, "time", &times, true);
 
     if let Some(probe) = &args.probe {
         let mins: Vec<_> = ROWS
@@ -318,7 +372,7 @@ fn main() -> ExitCode {
         } else {
             table(&mut out, "Nanoseconds", &mins, 1);
             let _ = writeln!(out);
-            goals(&mut out, "interleaved time", &mins);
+            goals(&mut out, "interleaved time", &mins, true);
         }
 
         let counts: Vec<_> = ROWS
@@ -336,7 +390,7 @@ fn main() -> ExitCode {
         } else {
             table(&mut out, "Instructions", &counts, 0);
             let _ = writeln!(out);
-            goals(&mut out, "instructions", &counts);
+            goals(&mut out, "instructions", &counts, false);
         }
     }
     print!("{out}");
