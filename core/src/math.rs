@@ -9,7 +9,20 @@ pub type Vec3 = [f32; 3];
 ///
 /// Column-major matches the lab's framework and the `--json` output of the host, and puts a
 /// transform's translation in `m[12..15]`.
+///
+/// With 4-float SIMD the matrix is 16-byte aligned, so that its columns load and store whole
+/// (forward kinematics reads a parent's matrix right after storing it, and a column split
+/// across cache lines slows that down; a pose is then 112 bytes, not 100). Without SIMD (a
+/// Cortex-M4F) nothing loads more than one float, and RAM and flash keep the 100.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    any(
+        target_feature = "sse2",
+        target_feature = "neon",
+        target_feature = "simd128"
+    ),
+    repr(C, align(16))
+)]
 pub struct Mat4 {
     /// The sixteen elements, column after column.
     pub m: [f32; 16],

@@ -41,6 +41,7 @@ impl core::error::Error for KinematicsError {}
 /// Object space from local space: a root's object matrix is its local matrix, every other
 /// node's is its parent's object matrix times its own local matrix. Parents come first in
 /// the hierarchy, so one pass in index order suffices.
+#[inline]
 pub fn forward_kinematics<const N: usize>(
     hierarchy: &Hierarchy<N>,
     local: &[SpatialPose],
@@ -49,15 +50,18 @@ pub fn forward_kinematics<const N: usize>(
     let count = hierarchy.count().min(local.len()).min(object.len());
     let nodes = &hierarchy.nodes()[..count];
     let local = &local[..count];
+    let object = &mut object[..count];
     for i in 0..count {
-        // Splitting at i leaves the parents (indices below i, as the hierarchy guarantees)
-        // on one side and this node on the other, so the product reads its parent's final
-        // matrix and writes this node's in place.
-        let (done, rest) = object.split_at_mut(i);
-        rest[0].transform = match nodes[i].parent {
-            None => local[i].transform,
-            Some(p) => done[p.get()].transform.mul_affine(&local[i].transform),
+        // Parents come before their children (the hierarchy guarantees it), so the parent's
+        // matrix is final. The test `p < i` is the one indexing would make anyway; made
+        // here, it lets the compiler drop the bounds check, and a parent out of order
+        // (which no hierarchy holds) counts as a root rather than panicking.
+        let l = &local[i].transform;
+        let m = match nodes[i].parent {
+            Some(p) if p.get() < i => object[p.get()].transform.mul_affine(l),
+            _ => *l,
         };
+        object[i].transform = m;
     }
 }
 
