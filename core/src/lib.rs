@@ -126,3 +126,8 @@ pub mod scene;
 pub mod servo;
 pub mod state;
 pub mod trig;
+
+/// The README's firmware example, compiled as a doc test so that it cannot rot.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

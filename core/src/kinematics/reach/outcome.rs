@@ -11,6 +11,7 @@ use crate::pose::{Channels, SpatialPose};
 
 /// How the returned values were found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ReachMethod {
     /// The closed form for a yaw and three pitch joints.
     Analytic,
