@@ -125,6 +125,7 @@ pub mod rigs;
 pub mod scene;
 pub mod servo;
 pub mod state;
+pub mod trig;
 
 /// The README's firmware example, compiled as a doc test so that it cannot rot.
 #[cfg(doctest)]

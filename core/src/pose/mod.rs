@@ -272,7 +272,6 @@ impl fmt::Display for RestoreError {
 
 impl core::error::Error for RestoreError {}
 
-const DEG_TO_RAD: f32 = core::f32::consts::PI / 180.0;
 const RAD_TO_DEG: f32 = 180.0 / core::f32::consts::PI;
 
 /// `r · R(AXIS)` in place, for the sine and cosine of the angle. Right-multiplying by a
@@ -327,7 +326,7 @@ fn axis_rotation<const AXIS: usize>(s: f32, c: f32) -> [[f32; 3]; 3] {
 fn rotation_in<const A: usize, const B: usize, const C: usize>(
     rotation_deg: Vec3,
 ) -> [[f32; 3]; 3] {
-    let sincos = |angle: f32| libm::sincosf(angle * DEG_TO_RAD);
+    let sincos = crate::trig::sin_cos_deg;
     let [ra, rb, rc] = [rotation_deg[A], rotation_deg[B], rotation_deg[C]];
     // Each branch knows which rotations came before it, so that none multiplies by the
     // identity's zeros and ones.
@@ -502,15 +501,21 @@ impl SpatialPose {
 
     /// Rebuilds the matrix from the description: T·R·S, R in `order`.
     pub fn convert(&mut self, order: EulerOrder) {
+        self.transform = self.transform_in(order);
+    }
+
+    /// The matrix of the description, T·R·S with R in `order` (what convert stores).
+    #[inline(always)]
+    pub fn transform_in(&self, order: EulerOrder) -> Mat4 {
         let r = rotation_matrix(self.rotation_deg, order);
         let s = self.scale;
         let t = self.translation;
-        self.transform = Mat4::from_cols(
+        Mat4::from_cols(
             [r[0][0] * s[0], r[1][0] * s[0], r[2][0] * s[0], 0.0],
             [r[0][1] * s[1], r[1][1] * s[1], r[2][1] * s[1], 0.0],
             [r[0][2] * s[2], r[1][2] * s[2], r[2][2] * s[2], 0.0],
             [t[0], t[1], t[2], 1.0],
-        );
+        )
     }
 
     /// The description of an affine T·R·S `matrix` for `order`: the reverse of convert
