@@ -2,8 +2,9 @@
 //! QEMU's micro:bit (an nRF51822): its UART0 on pins P0.24 (TX) and P0.25 (RX), transmit
 //! polled, receive by interrupt into a lock-free ring that the application drains once a
 //! tick, and [`Uart`], that UART as an `embedded_io::{Read, ReadReady, Write}` port for
-//! `armature-bus`. The processor's own parts (SysTick, the clock, sleeping, the exits) are
-//! the same on every Cortex-M0 and live in `arch.rs`.
+//! `armature-bus`, and the core clock SysTick counts. The processor's own parts (SysTick,
+//! the clock, sleeping, the exits) are the same on every Cortex-M core and live in the M4F
+//! image's `cortex_m_common.rs`, which this image includes.
 //!
 //! On an RP2040 this module becomes the HAL's set-up: `rp2040_hal::uart::UartPeripheral`
 //! on GPIO0/GPIO1 behind the same `embedded-io` impls below (a few lines over its blocking
@@ -16,7 +17,11 @@ use core::sync::atomic::{AtomicU32, AtomicU8, AtomicUsize, Ordering};
 use cortex_m::interrupt::InterruptNumber;
 use cortex_m::peripheral::NVIC;
 
-use crate::arch;
+use crate::cortex_m_common::{systick_elapsed, systick_now, ticks, wait_for_rx_or_tick};
+
+/// The core clock SysTick counts: 16 MHz on the nRF51 (QEMU's micro:bit clocks SysTick
+/// from it); 125 MHz on an RP2040 after the HAL's clock set-up.
+pub const SYSCLK_HZ: u32 = 16_000_000;
 
 // nRF51 UART0 (nRF51 Series Reference Manual v3.0, chapter 29), as QEMU's nrf51_uart
 // emulates it.
@@ -46,7 +51,7 @@ const PIN_RX: u32 = 25;
 #[derive(Clone, Copy)]
 pub struct UartIrq;
 
-/// Its number, for the interrupt dispatch in `arch.rs`.
+/// Its number, for the interrupt dispatch in `cortex_m_common.rs`.
 pub const UART_IRQ: u16 = 2;
 
 // SAFETY: `number` returns 2, UART0's line on the nRF51's NVIC, as the trait requires.
@@ -197,10 +202,10 @@ impl embedded_io::ErrorType for Uart {
 
 impl embedded_io::Write for Uart {
     fn write(&mut self, bytes: &[u8]) -> Result<usize, Self::Error> {
-        let w0 = arch::systick_now();
+        let w0 = systick_now();
         self.tx_busy_polls = self.tx_busy_polls.saturating_add(uart_write(bytes));
         self.tx_bytes += bytes.len() as u64;
-        let spent = arch::systick_elapsed(w0, arch::systick_now());
+        let spent = systick_elapsed(w0, systick_now());
         self.tx_counts = self.tx_counts.wrapping_add(spent);
         Ok(bytes.len())
     }
@@ -226,7 +231,7 @@ impl embedded_io::Read for Uart {
             if n > 0 || out.is_empty() {
                 return Ok(n);
             }
-            arch::wait_for_rx_or_tick(arch::ticks());
+            wait_for_rx_or_tick(ticks());
         }
     }
 }

@@ -8,8 +8,9 @@
 //! images and the host tests run one application.
 //!
 //! This file is board-neutral: statics, start-up, the loop and the measurements. What a
-//! port changes is `board.rs` (the UART and its pins, here QEMU's micro:bit); `arch.rs` is
-//! what every Cortex-M0 shares (SysTick, sleeping, the exits). After [`TICKS`] ticks it
+//! port changes is `board.rs` (the UART and its pins, here QEMU's micro:bit);
+//! `../firmware/src/cortex_m_common.rs` is what every Cortex-M core shares (SysTick,
+//! sleeping, the exits). After [`TICKS`] ticks it
 //! prints the same report as the M4F image over semihosting and exits, so the host-side
 //! runner reads both alike (`cargo run -p armature-fw-runner --example firmware_m0`).
 #![no_std]
@@ -18,15 +19,17 @@
 
 #[path = "../../firmware/src/app.rs"]
 mod app;
-mod arch;
 mod board;
 #[path = "../../firmware/src/bus/mod.rs"]
 mod bus;
+#[path = "../../firmware/src/cortex_m_common.rs"]
+mod cortex_m_common;
 #[path = "../../firmware/src/playback.rs"]
 mod playback;
 
 use armature_fw_report::Report;
 use bus::{Bus, Feedback};
+use cortex_m_common::{self as cm, Calibration, SysClock, TakeOnce};
 use playback::Playback;
 
 /// The tick rate.
@@ -62,45 +65,11 @@ const fn parse_u32(s: &str) -> u32 {
 }
 
 /// The animation state, in `.data`.
-static PLAYBACK: arch::TakeOnce<Playback> = arch::TakeOnce::new(Playback::new());
+static PLAYBACK: TakeOnce<Playback> = TakeOnce::new(Playback::new());
 
 /// The bus on the board's UART.
-static BUS: arch::TakeOnce<Bus<board::Uart, arch::SysClock>> =
-    arch::TakeOnce::new(Bus::new(board::Uart::new(), arch::SysClock));
-
-/// Instructions per SysTick count, measured: under `qemu -icount shift=0` each instruction
-/// is 1 ns, so timing a loop of known length gives the ratio (62.5 at a 16 MHz SysTick),
-/// and a run without `-icount` shows up as another ratio instead of wrong figures.
-struct Calibration {
-    insns: u32,
-    counts: u32,
-    overhead_counts: u32,
-}
-
-impl Calibration {
-    /// `asm::delay` iterations, as the M4F image (2 instructions each).
-    const LOOP_ITERATIONS: u32 = 100_000;
-
-    fn measure(syst: &mut cortex_m::peripheral::SYST) -> Calibration {
-        arch::systick_free_run(syst);
-        let a = arch::systick_now();
-        let b = arch::systick_now();
-        cortex_m::asm::delay(Self::LOOP_ITERATIONS - 1);
-        let c = arch::systick_now();
-        Calibration {
-            insns: 2 * Self::LOOP_ITERATIONS,
-            counts: arch::systick_elapsed(b, c),
-            overhead_counts: arch::systick_elapsed(a, b),
-        }
-    }
-
-    fn insns(&self, counts: u32) -> u64 {
-        if self.counts == 0 {
-            return 0;
-        }
-        u64::from(counts) * u64::from(self.insns) / u64::from(self.counts)
-    }
-}
+static BUS: TakeOnce<Bus<board::Uart, SysClock>> =
+    TakeOnce::new(Bus::new(board::Uart::new(), SysClock));
 
 /// Per-tick costs, in SysTick counts.
 #[derive(Default)]
@@ -135,31 +104,31 @@ struct SysTicker;
 
 impl app::Ticker for SysTicker {
     fn wait_for_tick(&mut self, last: u32) -> u32 {
-        arch::wait_for_tick(last)
+        cm::wait_for_tick(last)
     }
 
     fn ticks(&mut self) -> u32 {
-        arch::ticks()
+        cm::ticks()
     }
 }
 
 fn on_error<T>(r: Result<T, impl Into<app::TickError>>) -> T {
     match r {
         Ok(v) => v,
-        Err(e) => arch::fail(&e.into()),
+        Err(e) => cm::fail(&e.into()),
     }
 }
 
 /// Set up, run [`TICKS`] ticks, report, exit.
 fn run() -> ! {
     let (Some(playback), Some(bus), Some(mut syst)) =
-        (PLAYBACK.take(), BUS.take(), arch::take_systick())
+        (PLAYBACK.take(), BUS.take(), cm::take_systick())
     else {
-        arch::fail(&"state taken twice")
+        cm::fail(&"state taken twice")
     };
     board::uart_init();
     let calibration = Calibration::measure(&mut syst);
-    arch::systick_start(&mut syst, TICK_HZ);
+    cm::systick_start(&mut syst, TICK_HZ);
 
     let mut feedback = Feedback::new();
     let (mut seen, startup) = on_error(app::start_up(bus, &mut SysTicker, &mut feedback, playback));
@@ -168,22 +137,22 @@ fn run() -> ! {
     let mut total = CostStats::default();
     let mut overruns: u32 = 0;
     for tick in 0..TICKS {
-        let now = arch::wait_for_tick(seen);
+        let now = cm::wait_for_tick(seen);
         overruns += now.wrapping_sub(seen).saturating_sub(1);
         seen = now;
-        let t0 = arch::systick_now();
+        let t0 = cm::systick_now();
         let w0 = bus.port().tx_counts();
         on_error(app::tick(bus, &mut feedback, playback, tick));
-        let t1 = arch::systick_now();
+        let t1 = cm::systick_now();
         let writing = bus.port().tx_counts().wrapping_sub(w0);
-        if arch::ticks() != seen {
+        if cm::ticks() != seen {
             overruns += 1;
         }
-        let elapsed = arch::systick_elapsed(t0, t1);
+        let elapsed = cm::systick_elapsed(t0, t1);
         compute.record(elapsed.saturating_sub(writing));
         total.record(elapsed);
     }
-    let stack = arch::stack_usage();
+    let stack = cm::stack_usage();
 
     let c = &calibration;
     let flags = playback.flags();
@@ -234,5 +203,5 @@ fn run() -> ! {
         reach_miss_max_um: 0,
     };
     cortex_m_semihosting::hprintln!("{}", report);
-    arch::exit_success()
+    cm::exit_success()
 }

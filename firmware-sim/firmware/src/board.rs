@@ -1,34 +1,25 @@
-//! The board: everything that touches hardware or linker symbols for QEMU's `mps2-an386`
-//! (a Cortex-M4F), and the only module of the firmware allowed to use `unsafe`.
+//! The board: everything that touches this part's hardware for QEMU's `mps2-an386` (a
+//! Cortex-M4F), with `cortex_m_common` the only modules of the firmware allowed to use
+//! `unsafe`.
 //!
-//! It holds the reset entry and exception handlers, the CMSDK APB UART0 driver (polled
-//! transmit; receive by interrupt into a lock-free ring the application drains once a tick),
-//! the SysTick tick source (through cortex-m's safe API) with a microsecond clock on it,
-//! [`Uart0`] (UART0 as an `embedded-io` port) and [`SysClock`] (the clock `armature-bus`
-//! times its replies on), a take-once cell for the mutable statics, the
-//! stack high-water scan and the semihosting exit paths. Each `unsafe` block says why it is
-//! sound. Porting to a real Cortex-M4F board means replacing this module (and `memory.x`);
-//! the application in `main.rs` does not change.
+//! It holds the CMSDK APB UART0 driver (polled transmit; receive by interrupt into a
+//! lock-free ring the application drains once a tick), [`Uart0`] (UART0 as an `embedded-io`
+//! port) and the core clock SysTick counts. What every Cortex-M core has (the reset entry,
+//! SysTick, the clock `armature-bus` times its replies on, the take-once cell, the stack
+//! scan, the exits and handlers) is `cortex_m_common.rs`, shared with the Cortex-M0 image.
+//! Each `unsafe` block says why it is sound. Porting to a real Cortex-M4F board means
+//! replacing this module (and `memory.x`); the application in `main.rs` does not change.
 #![allow(unsafe_code)]
 
-use core::cell::UnsafeCell;
-use core::sync::atomic::{AtomicBool, AtomicU32, AtomicU8, AtomicUsize, Ordering};
+use core::sync::atomic::{AtomicU32, AtomicU8, AtomicUsize, Ordering};
 use cortex_m::interrupt::InterruptNumber;
-use cortex_m::peripheral::syst::SystClkSource;
-use cortex_m::peripheral::{NVIC, SYST};
-use cortex_m_rt::{entry, exception, ExceptionFrame};
-use cortex_m_semihosting::{debug, hprintln};
+use cortex_m::peripheral::NVIC;
+
+use crate::cortex_m_common::{systick_elapsed, systick_now, ticks, wait_for_rx_or_tick};
 
 /// The processor clock of QEMU's MPS2 boards (their FPGA images run at 25 MHz); SysTick counts
 /// at this rate when clocked from the core.
 pub const SYSCLK_HZ: u32 = 25_000_000;
-
-/// The reset entry (cortex-m-rt calls it once `.data`/`.bss` are set up, the FPU is enabled
-/// and the stack is painted): hand over to the application.
-#[entry]
-fn entry() -> ! {
-    crate::run()
-}
 
 // ---------------------------------------------------------------------------------------
 // UART0: CMSDK APB UART (ARM DDI 0479), at 0x4000_4000 on mps2-an386.
@@ -54,11 +45,14 @@ const UART_INTSTATUS_RX: u32 = 1 << 1;
 #[derive(Clone, Copy)]
 struct Uart0Rx;
 
+/// Its number, for the interrupt dispatch in `cortex_m_common.rs`.
+pub const UART_IRQ: u16 = 0;
+
 // SAFETY: `number` returns 0, a valid external interrupt line of this NVIC (UART0 RX on this
 // board), as the trait requires.
 unsafe impl InterruptNumber for Uart0Rx {
     fn number(self) -> u16 {
-        0
+        UART_IRQ
     }
 }
 
@@ -103,7 +97,7 @@ static RX_TAIL: AtomicUsize = AtomicUsize::new(0);
 static RX_DROPPED: AtomicU32 = AtomicU32::new(0);
 
 /// The receive interrupt's work: move every byte the UART holds into the ring.
-fn uart0_rx_interrupt() {
+pub fn uart_interrupt() {
     // Cleared before reading, not after: a byte arriving in between raises the interrupt
     // again instead of having its request wiped (QEMU delivers the next byte as soon as
     // DATA is read).
@@ -148,7 +142,7 @@ pub fn uart0_rx_dropped() -> u32 {
 }
 
 /// True when the receive ring holds bytes not yet taken.
-fn uart0_rx_waiting() -> bool {
+pub fn uart_rx_waiting() -> bool {
     RX_HEAD.load(Ordering::Acquire) != RX_TAIL.load(Ordering::Relaxed)
 }
 
@@ -211,7 +205,7 @@ impl embedded_io::Write for Uart0 {
 
 impl embedded_io::ReadReady for Uart0 {
     fn read_ready(&mut self) -> Result<bool, Self::Error> {
-        Ok(uart0_rx_waiting())
+        Ok(uart_rx_waiting())
     }
 }
 
@@ -226,20 +220,6 @@ impl embedded_io::Read for Uart0 {
             }
             wait_for_rx_or_tick(ticks());
         }
-    }
-}
-
-/// The microsecond clock `armature-bus` measures its timeouts on, from SysTick, asleep
-/// between interrupts while it waits.
-pub struct SysClock;
-
-impl armature_bus::Clock for SysClock {
-    fn now_us(&mut self) -> u32 {
-        micros()
-    }
-
-    fn idle(&mut self) {
-        wait_for_rx_or_tick(ticks());
     }
 }
 
@@ -259,260 +239,4 @@ pub fn uart0_write(bytes: &[u8]) -> u32 {
         uart0_write_reg(UART_DATA, u32::from(b));
     }
     full_polls
-}
-
-// ---------------------------------------------------------------------------------------
-// SysTick: the fixed tick, and the counter the instruction measurements read.
-// ---------------------------------------------------------------------------------------
-
-/// SysTick interrupts since the tick started; the only state shared with an interrupt.
-static TICKS: AtomicU32 = AtomicU32::new(0);
-
-#[exception]
-fn SysTick() {
-    TICKS.fetch_add(1, Ordering::Release);
-}
-
-/// The SysTick reload value (counts per period, minus one) while the tick runs.
-static RELOAD: AtomicU32 = AtomicU32::new(0x00FF_FFFF);
-
-/// Takes the core peripherals (once) and returns SysTick. `None` when taken before.
-pub fn take_systick() -> Option<SYST> {
-    cortex_m::Peripherals::take().map(|p| p.SYST)
-}
-
-/// Lets SysTick free-run over its full 24-bit range with no interrupt: for calibration.
-pub fn systick_free_run(syst: &mut SYST) {
-    syst.disable_interrupt();
-    syst.disable_counter();
-    syst.set_clock_source(SystClkSource::Core);
-    syst.set_reload(0x00FF_FFFF);
-    syst.clear_current();
-    RELOAD.store(0x00FF_FFFF, Ordering::Relaxed);
-    syst.enable_counter();
-}
-
-/// Starts the periodic tick at `hz` with its interrupt.
-pub fn systick_start(syst: &mut SYST, hz: u32) {
-    let reload = SYSCLK_HZ / hz - 1;
-    syst.disable_counter();
-    syst.set_clock_source(SystClkSource::Core);
-    syst.set_reload(reload);
-    syst.clear_current();
-    RELOAD.store(reload, Ordering::Relaxed);
-    syst.enable_interrupt();
-    syst.enable_counter();
-}
-
-/// SysTick's current value (it counts down).
-#[inline(always)]
-pub fn systick_now() -> u32 {
-    SYST::get_current()
-}
-
-/// Counts elapsed from `start` to `end`, two `systick_now` readings less than one period
-/// apart (the counter counts down and wraps at the reload value).
-pub fn systick_elapsed(start: u32, end: u32) -> u32 {
-    if end <= start {
-        start - end
-    } else {
-        start + RELOAD.load(Ordering::Relaxed) + 1 - end
-    }
-}
-
-/// Sleeps until the tick counter differs from `last` and returns the new count.
-///
-/// Interrupts are masked around the check so a SysTick between the check and `wfi` cannot be
-/// lost: a pending interrupt still wakes `wfi` while masked, and runs when unmasked.
-pub fn wait_for_tick(last: u32) -> u32 {
-    loop {
-        cortex_m::interrupt::disable();
-        let now = TICKS.load(Ordering::Acquire);
-        if now != last {
-            // SAFETY: re-enables the interrupts this function masked; no critical section
-            // of anyone else's is open here (the firmware has no other masking).
-            unsafe { cortex_m::interrupt::enable() };
-            return now;
-        }
-        cortex_m::asm::wfi();
-        // SAFETY: as above; the pending SysTick runs now and bumps TICKS.
-        unsafe { cortex_m::interrupt::enable() };
-    }
-}
-
-/// The tick count so far.
-pub fn ticks() -> u32 {
-    TICKS.load(Ordering::Acquire)
-}
-
-/// Sleeps until the receive ring holds a byte or the tick counter differs from `last`,
-/// masked around the check as in [`wait_for_tick`] so neither wake-up can be lost.
-pub fn wait_for_rx_or_tick(last: u32) {
-    cortex_m::interrupt::disable();
-    if !uart0_rx_waiting() && TICKS.load(Ordering::Acquire) == last {
-        cortex_m::asm::wfi();
-    }
-    // SAFETY: re-enables the interrupts this function masked; no critical section of
-    // anyone else's is open here (the firmware has no other masking). A pending interrupt
-    // runs now.
-    unsafe { cortex_m::interrupt::enable() };
-}
-
-/// Microseconds since the tick started, wrapping (after about 71 minutes): the tick count
-/// times the period plus what SysTick has counted of the current one. Only while the
-/// periodic tick runs ([`systick_start`]). Not inlined: the bus reads it from several
-/// places, and one copy is smaller than one each.
-#[inline(never)]
-pub fn micros() -> u32 {
-    const COUNTS_PER_US: u32 = SYSCLK_HZ / 1_000_000;
-    loop {
-        let ticks = TICKS.load(Ordering::Acquire);
-        let current = systick_now();
-        // SysTick's exception is taken as soon as the counter wraps, so an unchanged count
-        // means `current` belongs to period `ticks`.
-        if TICKS.load(Ordering::Acquire) == ticks {
-            let reload = RELOAD.load(Ordering::Relaxed);
-            let period_us = (reload + 1) / COUNTS_PER_US;
-            let into = reload.saturating_sub(current) / COUNTS_PER_US;
-            return ticks.wrapping_mul(period_us).wrapping_add(into);
-        }
-    }
-}
-
-// ---------------------------------------------------------------------------------------
-// Mutable statics without `static mut`.
-// ---------------------------------------------------------------------------------------
-
-/// A value in a `static`, built by a `const` constructor (so it lives in `.data`/`.bss`, not
-/// on the stack), handed out as `&'static mut` at most once.
-pub struct TakeOnce<T> {
-    taken: AtomicBool,
-    value: UnsafeCell<T>,
-}
-
-// SAFETY: the value is reachable only through the one `&mut` that `take` hands out (the
-// atomic swap makes a second take return `None`, even from an interrupt), so sharing the
-// cell between contexts is sound whenever moving the value between them is (`T: Send`).
-unsafe impl<T: Send> Sync for TakeOnce<T> {}
-
-impl<T> TakeOnce<T> {
-    /// A cell holding `value`, not yet taken.
-    pub const fn new(value: T) -> Self {
-        TakeOnce {
-            taken: AtomicBool::new(false),
-            value: UnsafeCell::new(value),
-        }
-    }
-
-    /// The value, the first time; `None` after.
-    // A `&mut` from a `&self` is this type's purpose; the atomic flag makes it unique.
-    #[allow(clippy::mut_from_ref)]
-    pub fn take(&'static self) -> Option<&'static mut T> {
-        if self.taken.swap(true, Ordering::AcqRel) {
-            return None;
-        }
-        // SAFETY: the swap above returned false exactly once, so this is the only reference
-        // ever made to the value, and the cell is 'static.
-        Some(unsafe { &mut *self.value.get() })
-    }
-}
-
-// ---------------------------------------------------------------------------------------
-// Stack high-water mark.
-// ---------------------------------------------------------------------------------------
-
-extern "C" {
-    // From cortex-m-rt's link.x: the stack grows down from `_stack_start` (the end of RAM)
-    // towards `_stack_end` (the end of the statics). With the `paint-stack` feature, reset
-    // fills that whole range with `STACK_PAINT_VALUE` before `main`.
-    static _stack_start: u32;
-    static _stack_end: u32;
-}
-
-/// The stack region's size and how much of it has ever been written, in bytes.
-#[derive(Clone, Copy)]
-pub struct StackUsage {
-    /// Bytes between the end of the statics and the top of RAM.
-    pub size: u32,
-    /// Bytes from the top down to the deepest word whose paint was scrubbed off.
-    pub used: u32,
-}
-
-/// Scans the painted stack from its far end up to the first scrubbed word.
-///
-/// A stack frame that reserved space but never wrote it would be missed; the functions here
-/// write what they reserve, so the figure is the true depth to within a few words.
-pub fn stack_usage() -> StackUsage {
-    let top = core::ptr::addr_of!(_stack_start) as usize;
-    let bottom = core::ptr::addr_of!(_stack_end) as usize;
-    let mut addr = bottom;
-    while addr < top {
-        // SAFETY: every word in [_stack_end, _stack_start) is RAM belonging to the stack,
-        // 4-byte aligned (link.x asserts it) and initialised (painted at reset, or written
-        // since); reading it races with nothing, as the firmware has one thread and the
-        // SysTick handler never runs this deep.
-        let word = unsafe { core::ptr::read_volatile(addr as *const u32) };
-        if word != cortex_m_rt::STACK_PAINT_VALUE {
-            break;
-        }
-        addr += 4;
-    }
-    StackUsage {
-        size: (top - bottom) as u32,
-        used: (top - addr) as u32,
-    }
-}
-
-// ---------------------------------------------------------------------------------------
-// Ending the program: semihosting exit, so QEMU (and the host test) see the outcome.
-// ---------------------------------------------------------------------------------------
-
-/// Ends the run with success (QEMU exits with status 0).
-pub fn exit_success() -> ! {
-    debug::exit(debug::EXIT_SUCCESS);
-    // Without a debugger attached (a real board), semihosting does nothing: stop here.
-    loop {
-        cortex_m::asm::wfi();
-    }
-}
-
-/// Logs `what` and ends the run with failure (QEMU exits with status 1).
-pub fn fail(what: &dyn core::fmt::Display) -> ! {
-    hprintln!("armature-firmware: error: {}", what);
-    debug::exit(debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::wfi();
-    }
-}
-
-#[panic_handler]
-fn panic(info: &core::panic::PanicInfo) -> ! {
-    // Core never panics on input (errors are values); a panic here is a firmware bug.
-    fail(info)
-}
-
-/// Every device interrupt lands here (no device crate, so cortex-m-rt points all 240 vectors
-/// at this handler); only UART0 RX is ever unmasked.
-#[exception]
-unsafe fn DefaultHandler(irqn: i16) {
-    if irqn == i16::try_from(Uart0Rx.number()).unwrap_or(-1) {
-        uart0_rx_interrupt();
-    } else {
-        // An exception or interrupt nothing enabled: a firmware bug, stop loudly.
-        hprintln!("armature-firmware: unexpected interrupt {}", irqn);
-        debug::exit(debug::EXIT_FAILURE);
-        loop {
-            cortex_m::asm::wfi();
-        }
-    }
-}
-
-#[exception]
-unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
-    // A fault would otherwise spin forever and the host test would only see a timeout.
-    hprintln!("armature-firmware: hard fault at pc={:#010x}", frame.pc());
-    debug::exit(debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::wfi();
-    }
 }

@@ -20,7 +20,7 @@
 //!
 //! No heap, no `static mut`: the rig, its pose pool and clips are core's `static`s, the
 //! playback state a `static` built by `const fn` and handed out once. `unsafe` is denied
-//! here and allowed only in [`board`].
+//! here and allowed only in [`board`] and [`cortex_m_common`].
 #![no_std]
 #![no_main]
 #![deny(unsafe_code)]
@@ -28,11 +28,13 @@
 mod app;
 mod board;
 mod bus;
+mod cortex_m_common;
 mod playback;
 mod reach;
 
 use armature_fw_report::Report;
 use bus::{Bus, Feedback};
+use cortex_m_common::{self as cm, Calibration, SysClock, TakeOnce};
 use playback::Playback;
 
 /// The tick rate, in hertz of emulated (or real) time.
@@ -82,60 +84,18 @@ const fn parse_u32(s: &str) -> u32 {
 
 /// All the animation data that changes: clip controller, hierarchy state, goal shaper, in
 /// `.data` (not the stack).
-static PLAYBACK: board::TakeOnce<Playback> = board::TakeOnce::new(Playback::new());
+static PLAYBACK: TakeOnce<Playback> = TakeOnce::new(Playback::new());
 
 /// The bus: UART0 behind core's `ServoBus` (`armature-bus`), with its receiver, frame
 /// buffer, open read and counts.
-static BUS: board::TakeOnce<Bus<board::Uart0, board::SysClock>> =
-    board::TakeOnce::new(Bus::new(board::Uart0::new(), board::SysClock));
+static BUS: TakeOnce<Bus<board::Uart0, SysClock>> =
+    TakeOnce::new(Bus::new(board::Uart0::new(), SysClock));
 
 /// The reach image's two hierarchy states (targets are made in one, solves start from the
 /// other), in `.data` rather than on the stack. The default image never takes them, so the
 /// linker drops them.
-static REACH_SCRATCH: board::TakeOnce<reach::ArmState> = board::TakeOnce::new(reach::arm_state());
-static REACH_START: board::TakeOnce<reach::ArmState> = board::TakeOnce::new(reach::arm_state());
-
-/// How many instructions one SysTick count stands for, measured rather than assumed.
-///
-/// Under `qemu -icount shift=0` every instruction advances emulated time by exactly 1 ns and
-/// SysTick (clocked from the 25 MHz core clock) counts once per 40 ns, so a SysTick interval
-/// measures instructions to within 40. Calibration times a loop of known length
-/// (`asm::delay`: 2 instructions per iteration), so a run without `-icount` or on another
-/// clock shows up as a ratio other than 40 instead of silently wrong figures.
-struct Calibration {
-    /// Instructions in the calibration loop.
-    insns: u32,
-    /// SysTick counts it took.
-    counts: u32,
-    /// SysTick counts between two back-to-back readings (the measurement's own cost).
-    overhead_counts: u32,
-}
-
-impl Calibration {
-    /// `asm::delay(n)` runs n + 1 iterations of `subs; bne`.
-    const LOOP_ITERATIONS: u32 = 100_000;
-
-    fn measure(syst: &mut cortex_m::peripheral::SYST) -> Calibration {
-        board::systick_free_run(syst);
-        let a = board::systick_now();
-        let b = board::systick_now();
-        cortex_m::asm::delay(Self::LOOP_ITERATIONS - 1);
-        let c = board::systick_now();
-        Calibration {
-            insns: 2 * Self::LOOP_ITERATIONS,
-            counts: board::systick_elapsed(b, c),
-            overhead_counts: board::systick_elapsed(a, b),
-        }
-    }
-
-    /// Instructions for `counts` SysTick counts.
-    fn insns(&self, counts: u32) -> u64 {
-        if self.counts == 0 {
-            return 0;
-        }
-        u64::from(counts) * u64::from(self.insns) / u64::from(self.counts)
-    }
-}
+static REACH_SCRATCH: TakeOnce<reach::ArmState> = TakeOnce::new(reach::arm_state());
+static REACH_START: TakeOnce<reach::ArmState> = TakeOnce::new(reach::arm_state());
 
 /// Per-tick costs, in SysTick counts.
 #[derive(Default)]
@@ -170,7 +130,7 @@ impl CostStats {
 fn on_error<T>(r: Result<T, impl Into<app::TickError>>) -> T {
     match r {
         Ok(v) => v,
-        Err(e) => board::fail(&e.into()),
+        Err(e) => cm::fail(&e.into()),
     }
 }
 
@@ -179,11 +139,11 @@ struct SysTicker;
 
 impl app::Ticker for SysTicker {
     fn wait_for_tick(&mut self, last: u32) -> u32 {
-        board::wait_for_tick(last)
+        cm::wait_for_tick(last)
     }
 
     fn ticks(&mut self) -> u32 {
-        board::ticks()
+        cm::ticks()
     }
 }
 
@@ -202,23 +162,23 @@ struct ReachStats {
 #[inline(never)]
 fn time_reach(calibration: &Calibration) -> ReachStats {
     let (Some(scratch), Some(start)) = (REACH_SCRATCH.take(), REACH_START.take()) else {
-        board::fail(&"reach: states taken twice")
+        cm::fail(&"reach: states taken twice")
     };
     let (Ok(mut targets), Ok(solver)) = (reach::Targets::new(scratch), reach::Solver::new(start))
     else {
-        board::fail(&"reach: the arm's chain was refused")
+        cm::fail(&"reach: the arm's chain was refused")
     };
     let mut stats = ReachStats::default();
     let miss_um = |m: f32| (m * 1.0e6) as u32;
     for _ in 0..reach::TARGETS {
         let Ok((position, pitched)) = targets.next_target() else {
-            board::fail(&"reach: a target could not be made")
+            cm::fail(&"reach: a target could not be made")
         };
         for (target, into) in [(position, &mut stats.position), (pitched, &mut stats.pitch)] {
-            let a = board::systick_now();
+            let a = cm::systick_now();
             let miss = solver.solve(&target);
-            let b = board::systick_now();
-            into.record(board::systick_elapsed(a, b).saturating_sub(calibration.overhead_counts));
+            let b = cm::systick_now();
+            into.record(cm::systick_elapsed(a, b).saturating_sub(calibration.overhead_counts));
             stats.miss_max_um = stats.miss_max_um.max(miss_um(miss));
         }
     }
@@ -228,13 +188,13 @@ fn time_reach(calibration: &Calibration) -> ReachStats {
 /// The application: set up, run [`TICKS`] ticks, report, exit.
 fn run() -> ! {
     let Some(playback) = PLAYBACK.take() else {
-        board::fail(&"playback state taken twice")
+        cm::fail(&"playback state taken twice")
     };
     let Some(bus) = BUS.take() else {
-        board::fail(&"bus state taken twice")
+        cm::fail(&"bus state taken twice")
     };
-    let Some(mut syst) = board::take_systick() else {
-        board::fail(&"core peripherals taken twice")
+    let Some(mut syst) = cm::take_systick() else {
+        cm::fail(&"core peripherals taken twice")
     };
     board::uart0_init(UART_BAUD);
     let calibration = Calibration::measure(&mut syst);
@@ -244,7 +204,7 @@ fn run() -> ! {
     } else {
         ReachStats::default()
     };
-    board::systick_start(&mut syst, TICK_HZ);
+    cm::systick_start(&mut syst, TICK_HZ);
 
     let mut feedback = Feedback::new();
     let (mut seen, startup) = on_error(app::start_up(bus, &mut SysTicker, &mut feedback, playback));
@@ -253,27 +213,27 @@ fn run() -> ! {
     let mut total = CostStats::default();
     let mut overruns: u32 = 0;
     for tick in 0..TICKS {
-        let now = board::wait_for_tick(seen);
+        let now = cm::wait_for_tick(seen);
         // More than one SysTick since the last wake means a tick's work overran its period.
         overruns += now.wrapping_sub(seen).saturating_sub(1);
         seen = now;
 
-        let t0 = board::systick_now();
+        let t0 = cm::systick_now();
         let w0 = bus.port().tx_counts();
         on_error(app::tick(bus, &mut feedback, playback, tick));
-        let t1 = board::systick_now();
+        let t1 = cm::systick_now();
         // The UART writes are timed apart, so the compute figure is the tick without them.
         let writing = bus.port().tx_counts().wrapping_sub(w0);
-        if board::ticks() != seen {
+        if cm::ticks() != seen {
             // The work crossed into the next period: the readings wrapped more than once.
             overruns += 1;
         }
-        let elapsed = board::systick_elapsed(t0, t1);
+        let elapsed = cm::systick_elapsed(t0, t1);
         compute.record(elapsed.saturating_sub(writing));
         total.record(elapsed);
     }
     // Scanned before the report, so the figure is the animation loop's own depth.
-    let stack = board::stack_usage();
+    let stack = cm::stack_usage();
 
     let c = &calibration;
     // Whether the shaper ever clamped a goal to a limit, cut a step, or held on NaN.
@@ -325,5 +285,5 @@ fn run() -> ! {
         reach_miss_max_um: reach_stats.miss_max_um,
     };
     cortex_m_semihosting::hprintln!("{}", report);
-    board::exit_success()
+    cm::exit_success()
 }
