@@ -18,6 +18,7 @@ use cortex_m::interrupt::InterruptNumber;
 use cortex_m::peripheral::NVIC;
 
 use crate::cortex_m_common::{systick_elapsed, systick_now, ticks, wait_for_rx_or_tick};
+use crate::harness::PortStats;
 
 /// The core clock SysTick counts: 16 MHz on the nRF51 (QEMU's micro:bit clocks SysTick
 /// from it); 125 MHz on an RP2040 after the HAL's clock set-up.
@@ -140,7 +141,7 @@ fn uart_read(out: &mut [u8]) -> usize {
 }
 
 /// Bytes the interrupt had to drop.
-pub fn uart_rx_dropped() -> u32 {
+fn uart_rx_dropped() -> u32 {
     RX_DROPPED.load(Ordering::Relaxed)
 }
 
@@ -179,20 +180,24 @@ impl Uart {
             tx_counts: 0,
         }
     }
+}
 
-    /// Bytes written so far.
-    pub fn tx_bytes(&self) -> u64 {
+impl PortStats for Uart {
+    fn tx_bytes(&self) -> u64 {
         self.tx_bytes
     }
 
     /// Polls that found a byte still leaving.
-    pub fn tx_busy_polls(&self) -> u32 {
+    fn tx_wait_polls(&self) -> u32 {
         self.tx_busy_polls
     }
 
-    /// SysTick counts spent writing, wrapping, so the tick loop can leave them out.
-    pub fn tx_counts(&self) -> u32 {
+    fn tx_counts(&self) -> u32 {
         self.tx_counts
+    }
+
+    fn rx_dropped(&self) -> u32 {
+        uart_rx_dropped()
     }
 }
 

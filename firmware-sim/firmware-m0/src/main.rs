@@ -5,14 +5,15 @@
 //! `embedded-io` UART; start-up asks where the servos stand, holds them there and only
 //! then switches their torque on. Start-up and the tick are the M4F image's own
 //! (`../firmware/src/app.rs`, `bus/`, `playback.rs`, included here unchanged), so both
-//! images and the host tests run one application.
+//! images and the host tests run one application; so are the measured loop and its report
+//! (`harness.rs`) and what every Cortex-M core shares (`cortex_m_common.rs`: SysTick,
+//! sleeping, the exits).
 //!
-//! This file is board-neutral: statics, start-up, the loop and the measurements. What a
-//! port changes is `board.rs` (the UART and its pins, here QEMU's micro:bit);
-//! `../firmware/src/cortex_m_common.rs` is what every Cortex-M core shares (SysTick,
-//! sleeping, the exits). After [`TICKS`] ticks it
-//! prints the same report as the M4F image over semihosting and exits, so the host-side
-//! runner reads both alike (`cargo run -p armature-fw-runner --example firmware_m0`).
+//! This file is board-neutral: the statics and the set-up. What a port changes is
+//! `board.rs` (the UART and its pins, here QEMU's micro:bit). After [`harness::TICKS`]
+//! ticks it prints the same report as the M4F image over semihosting and exits, so the
+//! host-side runner reads both alike (`cargo run -p armature-fw-runner --example
+//! firmware_m0`).
 #![no_std]
 #![no_main]
 #![deny(unsafe_code)]
@@ -24,45 +25,15 @@ mod board;
 mod bus;
 #[path = "../../firmware/src/cortex_m_common.rs"]
 mod cortex_m_common;
+#[path = "../../firmware/src/harness.rs"]
+mod harness;
 #[path = "../../firmware/src/playback.rs"]
 mod playback;
 
-use armature_fw_report::Report;
-use bus::{Bus, Feedback};
+use bus::Bus;
 use cortex_m_common::{self as cm, Calibration, SysClock, TakeOnce};
+use harness::ReachStats;
 use playback::Playback;
-
-/// The tick rate.
-const TICK_HZ: u32 = 100;
-
-/// Ticks before the report: `ARMATURE_FW_TICKS` at build time, else 800, as the M4F image.
-pub const TICKS: u32 = match option_env!("ARMATURE_FW_TICKS") {
-    Some(s) => parse_u32(s),
-    None => 800,
-};
-
-/// A decimal `u32` at compile time; a bad value fails the build.
-const fn parse_u32(s: &str) -> u32 {
-    let b = s.as_bytes();
-    assert!(!b.is_empty(), "ARMATURE_FW_TICKS is empty");
-    let mut v: u32 = 0;
-    let mut i = 0;
-    while i < b.len() {
-        assert!(
-            b[i].is_ascii_digit(),
-            "ARMATURE_FW_TICKS must be a decimal number"
-        );
-        v = match v.checked_mul(10) {
-            Some(x) => match x.checked_add((b[i] - b'0') as u32) {
-                Some(y) => y,
-                None => panic!("ARMATURE_FW_TICKS is too large"),
-            },
-            None => panic!("ARMATURE_FW_TICKS is too large"),
-        };
-        i += 1;
-    }
-    v
-}
 
 /// The animation state, in `.data`.
 static PLAYBACK: TakeOnce<Playback> = TakeOnce::new(Playback::new());
@@ -71,55 +42,7 @@ static PLAYBACK: TakeOnce<Playback> = TakeOnce::new(Playback::new());
 static BUS: TakeOnce<Bus<board::Uart, SysClock>> =
     TakeOnce::new(Bus::new(board::Uart::new(), SysClock));
 
-/// Per-tick costs, in SysTick counts.
-#[derive(Default)]
-struct CostStats {
-    min: u32,
-    max: u32,
-    sum: u64,
-    n: u32,
-}
-
-impl CostStats {
-    fn record(&mut self, counts: u32) {
-        if self.n == 0 || counts < self.min {
-            self.min = counts;
-        }
-        self.max = self.max.max(counts);
-        self.sum += u64::from(counts);
-        self.n += 1;
-    }
-
-    fn mean(&self) -> u32 {
-        if self.n == 0 {
-            0
-        } else {
-            (self.sum / u64::from(self.n)) as u32
-        }
-    }
-}
-
-/// SysTick as the application's tick.
-struct SysTicker;
-
-impl app::Ticker for SysTicker {
-    fn wait_for_tick(&mut self, last: u32) -> u32 {
-        cm::wait_for_tick(last)
-    }
-
-    fn ticks(&mut self) -> u32 {
-        cm::ticks()
-    }
-}
-
-fn on_error<T>(r: Result<T, impl Into<app::TickError>>) -> T {
-    match r {
-        Ok(v) => v,
-        Err(e) => cm::fail(&e.into()),
-    }
-}
-
-/// Set up, run [`TICKS`] ticks, report, exit.
+/// Set up, run [`harness::TICKS`] ticks, report, exit.
 fn run() -> ! {
     let (Some(playback), Some(bus), Some(mut syst)) =
         (PLAYBACK.take(), BUS.take(), cm::take_systick())
@@ -128,80 +51,12 @@ fn run() -> ! {
     };
     board::uart_init();
     let calibration = Calibration::measure(&mut syst);
-    cm::systick_start(&mut syst, TICK_HZ);
-
-    let mut feedback = Feedback::new();
-    let (mut seen, startup) = on_error(app::start_up(bus, &mut SysTicker, &mut feedback, playback));
-
-    let mut compute = CostStats::default();
-    let mut total = CostStats::default();
-    let mut overruns: u32 = 0;
-    for tick in 0..TICKS {
-        let now = cm::wait_for_tick(seen);
-        overruns += now.wrapping_sub(seen).saturating_sub(1);
-        seen = now;
-        let t0 = cm::systick_now();
-        let w0 = bus.port().tx_counts();
-        on_error(app::tick(bus, &mut feedback, playback, tick));
-        let t1 = cm::systick_now();
-        let writing = bus.port().tx_counts().wrapping_sub(w0);
-        if cm::ticks() != seen {
-            overruns += 1;
-        }
-        let elapsed = cm::systick_elapsed(t0, t1);
-        compute.record(elapsed.saturating_sub(writing));
-        total.record(elapsed);
-    }
-    let stack = cm::stack_usage();
-
-    let c = &calibration;
-    let flags = playback.flags();
-    let b = bus.stats();
-    let report = Report {
-        tick_hz: TICK_HZ,
-        ticks: TICKS,
-        frames: compute.n,
-        uart_bytes: bus.port().tx_bytes(),
-        uart_tx_full_polls: bus.port().tx_busy_polls(),
-        overruns,
-        calib_insns: c.insns,
-        calib_counts: c.counts,
-        calib_overhead_counts: c.overhead_counts,
-        tick_compute_insns_min: c.insns(compute.min),
-        tick_compute_insns_mean: c.insns(compute.mean()),
-        tick_compute_insns_max: c.insns(compute.max),
-        tick_total_insns_min: c.insns(total.min),
-        tick_total_insns_mean: c.insns(total.mean()),
-        tick_total_insns_max: c.insns(total.max),
-        stack_used_bytes: stack.used,
-        stack_size_bytes: stack.size,
-        goals_limited: flags.limited,
-        goals_slewed: flags.slewed,
-        goals_held: flags.held,
-        sync_reads: b.sync_reads,
-        reads_complete: b.reads_complete,
-        reply_timeouts: b.reply_timeouts,
-        replies_missing: b.replies_missing,
-        reads_pending: bus.read_pending(),
-        status_replies: b.status_replies,
-        status_errors: b.status_errors,
-        tracking_error_max_ticks: feedback.tracking_error_max(),
-        reply_latency_max_us: b.reply_latency_max_us,
-        rx_bytes: b.rx_bytes,
-        rx_dropped: board::uart_rx_dropped(),
-        rx_frame_errors: b.rx_frame_errors,
-        rx_unexpected: b.rx_unexpected,
-        present_position_ticks: feedback.present().map(|p| p.map(|t| t.0)),
-        startup_positions_known: startup.known,
-        startup_torque_on: startup.torque_on,
-        // This image times no reach solves (see ../firmware/README.md).
-        reach_solves: 0,
-        reach_insns_mean: 0,
-        reach_insns_max: 0,
-        reach_pitch_insns_mean: 0,
-        reach_pitch_insns_max: 0,
-        reach_miss_max_um: 0,
-    };
-    cortex_m_semihosting::hprintln!("{}", report);
-    cm::exit_success()
+    // This image times no reach solves (see ../firmware/README.md): their figures are 0.
+    harness::run(
+        playback,
+        bus,
+        &mut syst,
+        &calibration,
+        &ReachStats::default(),
+    )
 }

@@ -16,6 +16,7 @@ use cortex_m::interrupt::InterruptNumber;
 use cortex_m::peripheral::NVIC;
 
 use crate::cortex_m_common::{systick_elapsed, systick_now, ticks, wait_for_rx_or_tick};
+use crate::harness::PortStats;
 
 /// The processor clock of QEMU's MPS2 boards (their FPGA images run at 25 MHz); SysTick counts
 /// at this rate when clocked from the core.
@@ -137,7 +138,7 @@ pub fn uart0_read(out: &mut [u8]) -> usize {
 }
 
 /// Bytes the receive interrupt had to drop because the ring was full.
-pub fn uart0_rx_dropped() -> u32 {
+fn uart0_rx_dropped() -> u32 {
     RX_DROPPED.load(Ordering::Relaxed)
 }
 
@@ -163,21 +164,24 @@ impl Uart0 {
             tx_counts: 0,
         }
     }
+}
 
-    /// Bytes written so far.
-    pub fn tx_bytes(&self) -> u64 {
+impl PortStats for Uart0 {
+    fn tx_bytes(&self) -> u64 {
         self.tx_bytes
     }
 
     /// Polls that found the transmit holding register full (see [`uart0_write`]).
-    pub fn tx_full_polls(&self) -> u32 {
+    fn tx_wait_polls(&self) -> u32 {
         self.tx_full_polls
     }
 
-    /// SysTick counts spent writing, wrapping: the difference of two readings is the
-    /// writing between them, so the tick loop can leave it out of its compute figure.
-    pub fn tx_counts(&self) -> u32 {
+    fn tx_counts(&self) -> u32 {
         self.tx_counts
+    }
+
+    fn rx_dropped(&self) -> u32 {
+        uart0_rx_dropped()
     }
 }
 

@@ -9,10 +9,11 @@
 //! `armature-bus` implements over UART0 as an `embedded-io` port ([`board::Uart0`]).
 //! Before the first tick, [`app::start_up`] asks the servos where they are, starts the step
 //! limiter there, sets the goals of those that answered to where they stand and only then
-//! switches their torque on. Start-up and the tick ([`app`]) are board-neutral; this file
-//! is the QEMU measurement around them.
+//! switches their torque on. Start-up and the tick ([`app`]) are board-neutral, and so is
+//! the QEMU measurement around them ([`harness`], shared with the Cortex-M0 image); this
+//! file holds the image's statics and set-up, and times the reach solves when asked.
 //!
-//! After [`TICKS`] ticks it reports, over semihosting, what the host's tests and budget check
+//! After [`harness::TICKS`] ticks it reports, over semihosting, what the host's tests and budget check
 //! read: frames and bytes sent, instructions per tick (from SysTick under QEMU's `-icount`,
 //! see [`Calibration`]), the stack high-water mark and the bus's counts, as one
 //! `armature_fw_report::Report` (the format the host parses it with), then exits with
@@ -29,26 +30,17 @@ mod app;
 mod board;
 mod bus;
 mod cortex_m_common;
+mod harness;
 mod playback;
 mod reach;
 
-use armature_fw_report::Report;
-use bus::{Bus, Feedback};
+use bus::Bus;
 use cortex_m_common::{self as cm, Calibration, SysClock, TakeOnce};
+use harness::ReachStats;
 use playback::Playback;
-
-/// The tick rate, in hertz of emulated (or real) time.
-const TICK_HZ: u32 = 100;
 
 /// UART0's line rate: 1 Mbps, the usual rate for an X-series chain streaming at 100 Hz.
 const UART_BAUD: u32 = 1_000_000;
-
-/// Ticks to run before reporting and exiting: `ARMATURE_FW_TICKS` at build time, else 800
-/// (one whole 7 s round of clip "demo" and a second of the next; the host's default too).
-pub const TICKS: u32 = match option_env!("ARMATURE_FW_TICKS") {
-    Some(s) => parse_u32(s),
-    None => 800,
-};
 
 /// `ARMATURE_FW_REACH=1` at build time: time [`reach::TARGETS`] reach solves at start-up and
 /// report them. Off by default, so the default image links no solver (its flash budget
@@ -58,29 +50,6 @@ pub const REACH: bool = match option_env!("ARMATURE_FW_REACH") {
     Some(s) => matches!(s.as_bytes(), b"1"),
     None => false,
 };
-
-/// Parses a decimal `u32` at compile time; a bad value fails the build.
-const fn parse_u32(s: &str) -> u32 {
-    let b = s.as_bytes();
-    assert!(!b.is_empty(), "ARMATURE_FW_TICKS is empty");
-    let mut v: u32 = 0;
-    let mut i = 0;
-    while i < b.len() {
-        assert!(
-            b[i].is_ascii_digit(),
-            "ARMATURE_FW_TICKS must be a decimal number"
-        );
-        v = match v.checked_mul(10) {
-            Some(x) => match x.checked_add((b[i] - b'0') as u32) {
-                Some(y) => y,
-                None => panic!("ARMATURE_FW_TICKS is too large"),
-            },
-            None => panic!("ARMATURE_FW_TICKS is too large"),
-        };
-        i += 1;
-    }
-    v
-}
 
 /// All the animation data that changes: clip controller, hierarchy state, goal shaper, in
 /// `.data` (not the stack).
@@ -96,65 +65,6 @@ static BUS: TakeOnce<Bus<board::Uart0, SysClock>> =
 /// linker drops them.
 static REACH_SCRATCH: TakeOnce<reach::ArmState> = TakeOnce::new(reach::arm_state());
 static REACH_START: TakeOnce<reach::ArmState> = TakeOnce::new(reach::arm_state());
-
-/// Per-tick costs, in SysTick counts.
-#[derive(Default)]
-struct CostStats {
-    min: u32,
-    max: u32,
-    sum: u64,
-    n: u32,
-}
-
-impl CostStats {
-    fn record(&mut self, counts: u32) {
-        if self.n == 0 || counts < self.min {
-            self.min = counts;
-        }
-        self.max = self.max.max(counts);
-        self.sum += u64::from(counts);
-        self.n += 1;
-    }
-
-    fn mean(&self) -> u32 {
-        if self.n == 0 {
-            0
-        } else {
-            (self.sum / u64::from(self.n)) as u32
-        }
-    }
-}
-
-/// Ends the run on a start-up or tick error: the firmware's own frames always fit, and the
-/// compile-time rig always plays.
-fn on_error<T>(r: Result<T, impl Into<app::TickError>>) -> T {
-    match r {
-        Ok(v) => v,
-        Err(e) => cm::fail(&e.into()),
-    }
-}
-
-/// The board's SysTick as the application's tick.
-struct SysTicker;
-
-impl app::Ticker for SysTicker {
-    fn wait_for_tick(&mut self, last: u32) -> u32 {
-        cm::wait_for_tick(last)
-    }
-
-    fn ticks(&mut self) -> u32 {
-        cm::ticks()
-    }
-}
-
-/// The timed reach solves: instructions per solve for a position alone and with a pitch,
-/// and the largest distance any left, micrometres.
-#[derive(Default)]
-struct ReachStats {
-    position: CostStats,
-    pitch: CostStats,
-    miss_max_um: u32,
-}
 
 /// Times the reach solves, while SysTick runs free (before the tick starts): each solve
 /// alone, between two readings, less the readings' own cost. Not inlined, so that its frame
@@ -185,7 +95,7 @@ fn time_reach(calibration: &Calibration) -> ReachStats {
     stats
 }
 
-/// The application: set up, run [`TICKS`] ticks, report, exit.
+/// The application: set up, run [`harness::TICKS`] ticks, report, exit.
 fn run() -> ! {
     let Some(playback) = PLAYBACK.take() else {
         cm::fail(&"playback state taken twice")
@@ -204,86 +114,5 @@ fn run() -> ! {
     } else {
         ReachStats::default()
     };
-    cm::systick_start(&mut syst, TICK_HZ);
-
-    let mut feedback = Feedback::new();
-    let (mut seen, startup) = on_error(app::start_up(bus, &mut SysTicker, &mut feedback, playback));
-
-    let mut compute = CostStats::default();
-    let mut total = CostStats::default();
-    let mut overruns: u32 = 0;
-    for tick in 0..TICKS {
-        let now = cm::wait_for_tick(seen);
-        // More than one SysTick since the last wake means a tick's work overran its period.
-        overruns += now.wrapping_sub(seen).saturating_sub(1);
-        seen = now;
-
-        let t0 = cm::systick_now();
-        let w0 = bus.port().tx_counts();
-        on_error(app::tick(bus, &mut feedback, playback, tick));
-        let t1 = cm::systick_now();
-        // The UART writes are timed apart, so the compute figure is the tick without them.
-        let writing = bus.port().tx_counts().wrapping_sub(w0);
-        if cm::ticks() != seen {
-            // The work crossed into the next period: the readings wrapped more than once.
-            overruns += 1;
-        }
-        let elapsed = cm::systick_elapsed(t0, t1);
-        compute.record(elapsed.saturating_sub(writing));
-        total.record(elapsed);
-    }
-    // Scanned before the report, so the figure is the animation loop's own depth.
-    let stack = cm::stack_usage();
-
-    let c = &calibration;
-    // Whether the shaper ever clamped a goal to a limit, cut a step, or held on NaN.
-    let flags = playback.flags();
-    let b = bus.stats();
-    let report = Report {
-        tick_hz: TICK_HZ,
-        ticks: TICKS,
-        frames: compute.n,
-        uart_bytes: bus.port().tx_bytes(),
-        uart_tx_full_polls: bus.port().tx_full_polls(),
-        overruns,
-        calib_insns: c.insns,
-        calib_counts: c.counts,
-        calib_overhead_counts: c.overhead_counts,
-        tick_compute_insns_min: c.insns(compute.min),
-        tick_compute_insns_mean: c.insns(compute.mean()),
-        tick_compute_insns_max: c.insns(compute.max),
-        tick_total_insns_min: c.insns(total.min),
-        tick_total_insns_mean: c.insns(total.mean()),
-        tick_total_insns_max: c.insns(total.max),
-        stack_used_bytes: stack.used,
-        stack_size_bytes: stack.size,
-        goals_limited: flags.limited,
-        goals_slewed: flags.slewed,
-        goals_held: flags.held,
-        sync_reads: b.sync_reads,
-        reads_complete: b.reads_complete,
-        reply_timeouts: b.reply_timeouts,
-        replies_missing: b.replies_missing,
-        reads_pending: bus.read_pending(),
-        status_replies: b.status_replies,
-        status_errors: b.status_errors,
-        tracking_error_max_ticks: feedback.tracking_error_max(),
-        reply_latency_max_us: b.reply_latency_max_us,
-        rx_bytes: b.rx_bytes,
-        rx_dropped: board::uart0_rx_dropped(),
-        rx_frame_errors: b.rx_frame_errors,
-        rx_unexpected: b.rx_unexpected,
-        // In `rig::SERVOS` order; an array of another length than the report's fails the build.
-        present_position_ticks: feedback.present().map(|p| p.map(|t| t.0)),
-        startup_positions_known: startup.known,
-        startup_torque_on: startup.torque_on,
-        reach_solves: reach_stats.position.n + reach_stats.pitch.n,
-        reach_insns_mean: c.insns(reach_stats.position.mean()),
-        reach_insns_max: c.insns(reach_stats.position.max),
-        reach_pitch_insns_mean: c.insns(reach_stats.pitch.mean()),
-        reach_pitch_insns_max: c.insns(reach_stats.pitch.max),
-        reach_miss_max_um: reach_stats.miss_max_um,
-    };
-    cortex_m_semihosting::hprintln!("{}", report);
-    cm::exit_success()
+    harness::run(playback, bus, &mut syst, &calibration, &reach_stats)
 }
