@@ -1,24 +1,22 @@
 //! The board: what a port to another Cortex-M0 part changes, and nothing else. Here it is
 //! QEMU's micro:bit (an nRF51822): its UART0 on pins P0.24 (TX) and P0.25 (RX), transmit
-//! polled, receive by interrupt into a lock-free ring that the application drains once a
-//! tick, and [`Uart`], that UART as an `embedded_io::{Read, ReadReady, Write}` port for
-//! `armature-bus`, and the core clock SysTick counts. The processor's own parts (SysTick,
-//! the clock, sleeping, the exits) are the same on every Cortex-M core and live in the M4F
-//! image's `cortex_m_common.rs`, which this image includes.
+//! polled, receive by interrupt into the lock-free ring of the M4F image's `uart_port.rs`
+//! (which this image includes, and which makes the UART the `embedded_io::{Read,
+//! ReadReady, Write}` port for `armature-bus`), and the core clock SysTick counts. The
+//! processor's own parts (SysTick, the clock, sleeping, the exits) are the same on every
+//! Cortex-M core and live in the M4F image's `cortex_m_common.rs`, included as well.
 //!
 //! On an RP2040 this module becomes the HAL's set-up: `rp2040_hal::uart::UartPeripheral`
-//! on GPIO0/GPIO1 behind the same `embedded-io` impls below (a few lines over its blocking
-//! write and its non-blocking read, if the HAL version at hand does not implement the
-//! traits itself), or, without the HAL, the PL011's DR and FR registers at 0x4003_4000 in
-//! [`uart_write`] and the receive interrupt, IRQ 20 instead of [`UART_IRQ`].
+//! on GPIO0/GPIO1, its blocking write behind [`uart_write`] and its receive interrupt
+//! feeding the ring (or the HAL's own `embedded-io` impls in place of `uart_port.rs`'s),
+//! or, without the HAL, the PL011's DR and FR registers at 0x4003_4000 in [`uart_write`]
+//! and the receive interrupt, IRQ 20 instead of [`UART_IRQ`].
 #![allow(unsafe_code)]
 
-use core::sync::atomic::{AtomicU32, AtomicU8, AtomicUsize, Ordering};
 use cortex_m::interrupt::InterruptNumber;
 use cortex_m::peripheral::NVIC;
 
-use crate::cortex_m_common::{systick_elapsed, systick_now, ticks, wait_for_rx_or_tick};
-use crate::harness::PortStats;
+use crate::uart_port::rx_push;
 
 /// The core clock SysTick counts: 16 MHz on the nRF51 (QEMU's micro:bit clocks SysTick
 /// from it); 125 MHz on an RP2040 after the HAL's clock set-up.
@@ -91,68 +89,19 @@ pub fn uart_init() {
     unsafe { NVIC::unmask(UartIrq) };
 }
 
-/// Bytes the receive ring holds: a power of two, so indices wrap with a mask; over three
-/// rounds of five Sync Read replies (75 bytes) between two drains.
-const RX_RING_LEN: usize = 256;
-
-/// The receive ring: written by the interrupt only, read by the main loop only, so loads
-/// and stores suffice (the M0 has no compare-and-swap, and needs none here).
-static RX_RING: [AtomicU8; RX_RING_LEN] = [const { AtomicU8::new(0) }; RX_RING_LEN];
-static RX_HEAD: AtomicUsize = AtomicUsize::new(0);
-static RX_TAIL: AtomicUsize = AtomicUsize::new(0);
-/// Bytes dropped because the ring was full (written by the interrupt only).
-static RX_DROPPED: AtomicU32 = AtomicU32::new(0);
-
-/// The receive interrupt's work: every byte the UART holds into the ring.
+/// The receive interrupt's work: every byte the UART holds into the ring (`uart_port.rs`).
 pub fn uart_interrupt() {
     while read_reg(EVENTS_RXDRDY) != 0 {
         // The event is cleared before RXD is read: reading RXD lets the next byte in, whose
         // event must not be wiped.
         write_reg(EVENTS_RXDRDY, 0);
-        let byte = read_reg(RXD) as u8;
-        let head = RX_HEAD.load(Ordering::Relaxed);
-        let tail = RX_TAIL.load(Ordering::Acquire);
-        if head.wrapping_sub(tail) >= RX_RING_LEN {
-            // Load and store, not fetch_add: the interrupt is the only writer.
-            let dropped = RX_DROPPED.load(Ordering::Relaxed);
-            RX_DROPPED.store(dropped.saturating_add(1), Ordering::Relaxed);
-            continue;
-        }
-        RX_RING[head % RX_RING_LEN].store(byte, Ordering::Relaxed);
-        RX_HEAD.store(head.wrapping_add(1), Ordering::Release);
+        rx_push(read_reg(RXD) as u8);
     }
-}
-
-/// Moves received bytes into `out`, oldest first; returns how many.
-fn uart_read(out: &mut [u8]) -> usize {
-    let head = RX_HEAD.load(Ordering::Acquire);
-    let mut tail = RX_TAIL.load(Ordering::Relaxed);
-    let mut n = 0;
-    for slot in out.iter_mut() {
-        if tail == head {
-            break;
-        }
-        *slot = RX_RING[tail % RX_RING_LEN].load(Ordering::Relaxed);
-        tail = tail.wrapping_add(1);
-        n += 1;
-    }
-    RX_TAIL.store(tail, Ordering::Release);
-    n
-}
-
-/// Bytes the interrupt had to drop.
-fn uart_rx_dropped() -> u32 {
-    RX_DROPPED.load(Ordering::Relaxed)
-}
-
-/// True when the ring holds bytes not yet taken.
-pub fn uart_rx_waiting() -> bool {
-    RX_HEAD.load(Ordering::Acquire) != RX_TAIL.load(Ordering::Relaxed)
 }
 
 /// Writes `bytes`, each after the last has left (TXDRDY); returns the polls that found it
 /// still in flight.
-fn uart_write(bytes: &[u8]) -> u32 {
+pub fn uart_write(bytes: &[u8]) -> u32 {
     let mut busy: u32 = 0;
     for &b in bytes {
         write_reg(EVENTS_TXDRDY, 0);
@@ -162,81 +111,4 @@ fn uart_write(bytes: &[u8]) -> u32 {
         }
     }
     busy
-}
-
-/// The UART as an `embedded-io` port, with what went out. It cannot fail (`Infallible`).
-pub struct Uart {
-    tx_bytes: u64,
-    tx_busy_polls: u32,
-    tx_counts: u32,
-}
-
-impl Uart {
-    /// Nothing sent yet; [`uart_init`] runs before the first write.
-    pub const fn new() -> Uart {
-        Uart {
-            tx_bytes: 0,
-            tx_busy_polls: 0,
-            tx_counts: 0,
-        }
-    }
-}
-
-impl PortStats for Uart {
-    fn tx_bytes(&self) -> u64 {
-        self.tx_bytes
-    }
-
-    /// Polls that found a byte still leaving.
-    fn tx_wait_polls(&self) -> u32 {
-        self.tx_busy_polls
-    }
-
-    fn tx_counts(&self) -> u32 {
-        self.tx_counts
-    }
-
-    fn rx_dropped(&self) -> u32 {
-        uart_rx_dropped()
-    }
-}
-
-impl embedded_io::ErrorType for Uart {
-    type Error = core::convert::Infallible;
-}
-
-impl embedded_io::Write for Uart {
-    fn write(&mut self, bytes: &[u8]) -> Result<usize, Self::Error> {
-        let w0 = systick_now();
-        self.tx_busy_polls = self.tx_busy_polls.saturating_add(uart_write(bytes));
-        self.tx_bytes += bytes.len() as u64;
-        let spent = systick_elapsed(w0, systick_now());
-        self.tx_counts = self.tx_counts.wrapping_add(spent);
-        Ok(bytes.len())
-    }
-
-    /// Every byte has left when `write` returns.
-    fn flush(&mut self) -> Result<(), Self::Error> {
-        Ok(())
-    }
-}
-
-impl embedded_io::ReadReady for Uart {
-    fn read_ready(&mut self) -> Result<bool, Self::Error> {
-        Ok(uart_rx_waiting())
-    }
-}
-
-impl embedded_io::Read for Uart {
-    /// What the ring holds, asleep between interrupts until it holds a byte (the bus asks
-    /// only when `read_ready` said so).
-    fn read(&mut self, out: &mut [u8]) -> Result<usize, Self::Error> {
-        loop {
-            let n = uart_read(out);
-            if n > 0 || out.is_empty() {
-                return Ok(n);
-            }
-            wait_for_rx_or_tick(ticks());
-        }
-    }
 }

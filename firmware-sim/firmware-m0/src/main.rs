@@ -29,18 +29,20 @@ mod cortex_m_common;
 mod harness;
 #[path = "../../firmware/src/playback.rs"]
 mod playback;
+#[path = "../../firmware/src/uart_port.rs"]
+mod uart_port;
 
 use bus::Bus;
 use cortex_m_common::{self as cm, Calibration, SysClock, TakeOnce};
 use harness::ReachStats;
 use playback::Playback;
+use uart_port::UartPort;
 
 /// The animation state, in `.data`.
 static PLAYBACK: TakeOnce<Playback> = TakeOnce::new(Playback::new());
 
 /// The bus on the board's UART.
-static BUS: TakeOnce<Bus<board::Uart, SysClock>> =
-    TakeOnce::new(Bus::new(board::Uart::new(), SysClock));
+static BUS: TakeOnce<Bus<UartPort, SysClock>> = TakeOnce::new(Bus::new(UartPort::new(), SysClock));
 
 /// Set up, run [`harness::TICKS`] ticks, report, exit.
 fn run() -> ! {

@@ -2,21 +2,20 @@
 //! Cortex-M4F), with `cortex_m_common` the only modules of the firmware allowed to use
 //! `unsafe`.
 //!
-//! It holds the CMSDK APB UART0 driver (polled transmit; receive by interrupt into a
-//! lock-free ring the application drains once a tick), [`Uart0`] (UART0 as an `embedded-io`
-//! port) and the core clock SysTick counts. What every Cortex-M core has (the reset entry,
-//! SysTick, the clock `armature-bus` times its replies on, the take-once cell, the stack
-//! scan, the exits and handlers) is `cortex_m_common.rs`, shared with the Cortex-M0 image.
+//! It holds the CMSDK APB UART0 driver (polled transmit; receive by interrupt into the
+//! lock-free ring of `uart_port.rs`, which also makes UART0 the `embedded-io` port the bus
+//! runs over) and the core clock SysTick counts. What every Cortex-M core has (the reset
+//! entry, SysTick, the clock `armature-bus` times its replies on, the take-once cell, the
+//! stack scan, the exits and handlers) is `cortex_m_common.rs`, shared with the Cortex-M0
+//! image, as `uart_port.rs` is.
 //! Each `unsafe` block says why it is sound. Porting to a real Cortex-M4F board means
 //! replacing this module (and `memory.x`); the application in `main.rs` does not change.
 #![allow(unsafe_code)]
 
-use core::sync::atomic::{AtomicU32, AtomicU8, AtomicUsize, Ordering};
 use cortex_m::interrupt::InterruptNumber;
 use cortex_m::peripheral::NVIC;
 
-use crate::cortex_m_common::{systick_elapsed, systick_now, ticks, wait_for_rx_or_tick};
-use crate::harness::PortStats;
+use crate::uart_port::rx_push;
 
 /// The processor clock of QEMU's MPS2 boards (their FPGA images run at 25 MHz); SysTick counts
 /// at this rate when clocked from the core.
@@ -83,21 +82,8 @@ pub fn uart0_init(baud: u32) {
     unsafe { NVIC::unmask(Uart0Rx) };
 }
 
-/// Bytes the receive ring holds: a power of two, so indices wrap with a mask. 256 bytes is
-/// over three Sync Read replies' worth for five servos (75 bytes) between two drains.
-const RX_RING_LEN: usize = 256;
-
-/// The receive ring: written by the UART0 RX interrupt only, read by the tick loop only, so
-/// plain atomics suffice (one producer, one consumer, no lock, no `unsafe`).
-static RX_RING: [AtomicU8; RX_RING_LEN] = [const { AtomicU8::new(0) }; RX_RING_LEN];
-/// Bytes ever written into the ring (the producer's index, wrapping).
-static RX_HEAD: AtomicUsize = AtomicUsize::new(0);
-/// Bytes ever taken from the ring (the consumer's index, wrapping).
-static RX_TAIL: AtomicUsize = AtomicUsize::new(0);
-/// Bytes dropped because the ring was full.
-static RX_DROPPED: AtomicU32 = AtomicU32::new(0);
-
-/// The receive interrupt's work: move every byte the UART holds into the ring.
+/// The receive interrupt's work: move every byte the UART holds into the ring
+/// (`uart_port.rs`).
 pub fn uart_interrupt() {
     // Cleared before reading, not after: a byte arriving in between raises the interrupt
     // again instead of having its request wiped (QEMU delivers the next byte as soon as
@@ -105,125 +91,7 @@ pub fn uart_interrupt() {
     uart0_write_reg(UART_INTSTATUS, UART_INTSTATUS_RX);
     while uart0_read_reg(UART_STATE) & UART_STATE_RX_FULL != 0 {
         // Reading DATA takes the byte and frees the one-byte buffer.
-        let byte = uart0_read_reg(UART_DATA) as u8;
-        let head = RX_HEAD.load(Ordering::Relaxed);
-        let tail = RX_TAIL.load(Ordering::Acquire);
-        if head.wrapping_sub(tail) >= RX_RING_LEN {
-            RX_DROPPED.fetch_add(1, Ordering::Relaxed);
-            continue;
-        }
-        RX_RING[head % RX_RING_LEN].store(byte, Ordering::Relaxed);
-        // Release: the byte is in place before the consumer sees the new head.
-        RX_HEAD.store(head.wrapping_add(1), Ordering::Release);
-    }
-}
-
-/// Moves received bytes into `out`, oldest first, and returns how many (0 when the line has
-/// been silent since the last call).
-pub fn uart0_read(out: &mut [u8]) -> usize {
-    let head = RX_HEAD.load(Ordering::Acquire);
-    let mut tail = RX_TAIL.load(Ordering::Relaxed);
-    let mut n = 0;
-    for slot in out.iter_mut() {
-        if tail == head {
-            break;
-        }
-        *slot = RX_RING[tail % RX_RING_LEN].load(Ordering::Relaxed);
-        tail = tail.wrapping_add(1);
-        n += 1;
-    }
-    // Release: the slots are read before the producer may reuse them.
-    RX_TAIL.store(tail, Ordering::Release);
-    n
-}
-
-/// Bytes the receive interrupt had to drop because the ring was full.
-fn uart0_rx_dropped() -> u32 {
-    RX_DROPPED.load(Ordering::Relaxed)
-}
-
-/// True when the receive ring holds bytes not yet taken.
-pub fn uart_rx_waiting() -> bool {
-    RX_HEAD.load(Ordering::Acquire) != RX_TAIL.load(Ordering::Relaxed)
-}
-
-/// UART0 as an `embedded-io` port (`Read`, `ReadReady`, `Write`) for `armature-bus`, with
-/// what went out. It cannot fail (`Infallible`), so the bus's error paths for it fold away.
-pub struct Uart0 {
-    tx_bytes: u64,
-    tx_full_polls: u32,
-    tx_counts: u32,
-}
-
-impl Uart0 {
-    /// Nothing sent yet; [`uart0_init`] must run before the first write.
-    pub const fn new() -> Uart0 {
-        Uart0 {
-            tx_bytes: 0,
-            tx_full_polls: 0,
-            tx_counts: 0,
-        }
-    }
-}
-
-impl PortStats for Uart0 {
-    fn tx_bytes(&self) -> u64 {
-        self.tx_bytes
-    }
-
-    /// Polls that found the transmit holding register full (see [`uart0_write`]).
-    fn tx_wait_polls(&self) -> u32 {
-        self.tx_full_polls
-    }
-
-    fn tx_counts(&self) -> u32 {
-        self.tx_counts
-    }
-
-    fn rx_dropped(&self) -> u32 {
-        uart0_rx_dropped()
-    }
-}
-
-impl embedded_io::ErrorType for Uart0 {
-    type Error = core::convert::Infallible;
-}
-
-impl embedded_io::Write for Uart0 {
-    /// Takes every byte: the transmit loop polls the holding register per byte.
-    fn write(&mut self, bytes: &[u8]) -> Result<usize, Self::Error> {
-        let w0 = systick_now();
-        self.tx_full_polls = self.tx_full_polls.saturating_add(uart0_write(bytes));
-        self.tx_bytes += bytes.len() as u64;
-        let spent = systick_elapsed(w0, systick_now());
-        self.tx_counts = self.tx_counts.wrapping_add(spent);
-        Ok(bytes.len())
-    }
-
-    /// Nothing to wait for under QEMU, whose UART hands each byte on as it is written; a
-    /// real part waits here for its shift register to empty, before a direction pin turns.
-    fn flush(&mut self) -> Result<(), Self::Error> {
-        Ok(())
-    }
-}
-
-impl embedded_io::ReadReady for Uart0 {
-    fn read_ready(&mut self) -> Result<bool, Self::Error> {
-        Ok(uart_rx_waiting())
-    }
-}
-
-impl embedded_io::Read for Uart0 {
-    /// What the receive ring holds, sleeping between interrupts until it holds a byte (the
-    /// bus asks only when [`embedded_io::ReadReady`] said so, and never sleeps here).
-    fn read(&mut self, out: &mut [u8]) -> Result<usize, Self::Error> {
-        loop {
-            let n = uart0_read(out);
-            if n > 0 || out.is_empty() {
-                return Ok(n);
-            }
-            wait_for_rx_or_tick(ticks());
-        }
+        rx_push(uart0_read_reg(UART_DATA) as u8);
     }
 }
 
@@ -234,7 +102,7 @@ impl embedded_io::Read for Uart0 {
 /// always does; a pty or socket whose reader lags pushes back, and then the polls count real
 /// waiting). It is not free on hardware: at 1 Mbps a 39-byte frame keeps the CPU here
 /// ~390 µs, so a real board should hand the frame to DMA or a TX interrupt (see the README).
-pub fn uart0_write(bytes: &[u8]) -> u32 {
+pub fn uart_write(bytes: &[u8]) -> u32 {
     let mut full_polls: u32 = 0;
     for &b in bytes {
         while uart0_read_reg(UART_STATE) & UART_STATE_TX_FULL != 0 {

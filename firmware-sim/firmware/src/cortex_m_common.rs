@@ -9,8 +9,8 @@
 //! `unsafe` block says why it is sound.
 //!
 //! The crate's `board` module supplies what differs by part: `SYSCLK_HZ` (the clock SysTick
-//! counts), `UART_IRQ` with `uart_interrupt()` (the receive interrupt this module dispatches
-//! to) and `uart_rx_waiting()` (whether the receive ring holds a byte, which ends a sleep).
+//! counts) and `UART_IRQ` with `uart_interrupt()` (the receive interrupt this module
+//! dispatches to, which fills `uart_port.rs`'s ring; a byte there ends a sleep).
 #![allow(unsafe_code)]
 
 use core::cell::UnsafeCell;
@@ -120,7 +120,7 @@ pub fn wait_for_tick(last: u32) -> u32 {
 /// masked around the check as in [`wait_for_tick`] so neither wake-up can be lost.
 pub fn wait_for_rx_or_tick(last: u32) {
     cortex_m::interrupt::disable();
-    if !crate::board::uart_rx_waiting() && TICKS.load(Ordering::Acquire) == last {
+    if !crate::uart_port::rx_waiting() && TICKS.load(Ordering::Acquire) == last {
         cortex_m::asm::wfi();
     }
     // SAFETY: as in `wait_for_tick`; a pending interrupt runs now.

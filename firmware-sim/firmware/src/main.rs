@@ -6,7 +6,7 @@
 //! Present Position follows it, and whatever UART0 receives is parsed by core's receiver
 //! at the start of each tick; silence (QEMU's `-serial file:`) counts as timeouts and
 //! changes nothing else. All of it goes through core's `ServoBus` trait, which
-//! `armature-bus` implements over UART0 as an `embedded-io` port ([`board::Uart0`]).
+//! `armature-bus` implements over UART0 as an `embedded-io` port ([`UartPort`]).
 //! Before the first tick, [`app::start_up`] asks the servos where they are, starts the step
 //! limiter there, sets the goals of those that answered to where they stand and only then
 //! switches their torque on. Start-up and the tick ([`app`]) are board-neutral, and so is
@@ -33,11 +33,13 @@ mod cortex_m_common;
 mod harness;
 mod playback;
 mod reach;
+mod uart_port;
 
 use bus::Bus;
 use cortex_m_common::{self as cm, Calibration, SysClock, TakeOnce};
 use harness::ReachStats;
 use playback::Playback;
+use uart_port::UartPort;
 
 /// UART0's line rate: 1 Mbps, the usual rate for an X-series chain streaming at 100 Hz.
 const UART_BAUD: u32 = 1_000_000;
@@ -57,8 +59,7 @@ static PLAYBACK: TakeOnce<Playback> = TakeOnce::new(Playback::new());
 
 /// The bus: UART0 behind core's `ServoBus` (`armature-bus`), with its receiver, frame
 /// buffer, open read and counts.
-static BUS: TakeOnce<Bus<board::Uart0, SysClock>> =
-    TakeOnce::new(Bus::new(board::Uart0::new(), SysClock));
+static BUS: TakeOnce<Bus<UartPort, SysClock>> = TakeOnce::new(Bus::new(UartPort::new(), SysClock));
 
 /// The reach image's two hierarchy states (targets are made in one, solves start from the
 /// other), in `.data` rather than on the stack. The default image never takes them, so the

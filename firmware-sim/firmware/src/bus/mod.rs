@@ -1,8 +1,9 @@
 //! The firmware's bus, board-neutral: `armature-bus`'s [`Bus`](armature_bus::Bus) (core's
 //! `ServoBus` over an `embedded-io` port) at this rig's sizes, the timing the tick loop
 //! asks of it, and [`Feedback`], what the application keeps of the readings. The port and
-//! the clock are the board's (`board::Uart0` and `cortex_m_common::SysClock` on QEMU's
-//! mps2-an386; an in-memory mock port in the host tests), so nothing here touches hardware.
+//! the clock are the board's (`uart_port::UartPort` and `cortex_m_common::SysClock` on the
+//! Cortex-M images; an in-memory mock port in the host tests), so nothing here touches
+//! hardware.
 //!
 //! What streams never waits: a goal frame is one Sync Write, a read of Present Position a
 //! Sync Read whose replies each tick's first poll (with no wait) takes as they come. A read
