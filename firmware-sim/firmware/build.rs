@@ -1,17 +1,14 @@
-//! Build script: puts `memory.x` where cortex-m-rt's `link.x` looks for it (the linker
-//! search path, via OUT_DIR), and makes cargo rebuild when it, the tick count, the
-//! interpolation mode or the reach switch changes.
+//! Build script: `memory.x` for cortex-m-rt's `link.x` (`build_memory.rs`, shared with the
+//! Cortex-M0 image), rebuilt when it, the tick count, the interpolation mode or the reach
+//! switch changes.
 
-use std::{env, fs, path::PathBuf};
+#[path = "build_memory.rs"]
+mod build_memory;
 
 fn main() {
-    let out = PathBuf::from(env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
-    fs::copy("memory.x", out.join("memory.x")).expect("copy memory.x to OUT_DIR");
-    println!("cargo:rustc-link-search={}", out.display());
-    println!("cargo:rerun-if-changed=memory.x");
-    println!("cargo:rerun-if-changed=build.rs");
-    // main.rs reads it with option_env!; rustc tracks that too, this makes it explicit.
-    println!("cargo:rerun-if-env-changed=ARMATURE_FW_TICKS");
-    println!("cargo:rerun-if-env-changed=ARMATURE_FW_INTERP");
-    println!("cargo:rerun-if-env-changed=ARMATURE_FW_REACH");
+    build_memory::link_memory_x(&[
+        "ARMATURE_FW_TICKS",
+        "ARMATURE_FW_INTERP",
+        "ARMATURE_FW_REACH",
+    ]);
 }
