@@ -2,6 +2,7 @@
 //! decoded back. A matching CRC is a strong check that the layout is right, since a wrong
 //! byte anywhere before it would change it.
 
+use armature_core::dynamixel::bus::PresentRead;
 use armature_core::dynamixel::control_table::{ModelNumber, GOAL_POSITION, PRESENT_POSITION};
 use armature_core::dynamixel::{
     self, crc16, Address, BulkWrite, ErrorField, FactoryReset, FastSyncReadBlocks, Instruction,
@@ -159,6 +160,19 @@ fn fast_sync_read_reply_example() {
          00 07 1F 08 00 00 16 CA 00 04 FF 03 00 00 D1 9E");
     // The inner CRC is the running CRC of the frame up to the first servo's data.
     assert_eq!(crc16(0, &frame[..14]), 0x0884);
+    // ROBOTIS' GroupFastSyncRead reads the same bytes: after the instruction, one block of
+    // error, ID, data and CRC per servo, (L + 4) n bytes (the last CRC the frame's own).
+    assert_eq!(frame.len(), 8 + 3 * (4 + 4));
+    assert_eq!(
+        PresentRead::FastSync.reply_bytes(3, 4),
+        frame.len(),
+        "the wire time check counts the same bytes"
+    );
+    let sdk: Vec<(u8, u8, u32)> = frame[8..]
+        .chunks(8)
+        .map(|b| (b[0], b[1], u32::from_le_bytes([b[2], b[3], b[4], b[5]])))
+        .collect();
+    assert_eq!(sdk, [(0, 3, 166), (0, 7, 2079), (0, 4, 1023)]);
     let status = dynamixel::decode_status(&mut frame).unwrap();
     assert!(status.id.is_broadcast());
     let blocks: Vec<_> = FastSyncReadBlocks::new(&status, 4).unwrap().collect();
@@ -169,6 +183,33 @@ fn fast_sync_read_reply_example() {
     assert_eq!(blocks[2].data, &1023u32.to_le_bytes());
     assert!(blocks.iter().all(|b| b.error == ErrorField::OK));
     assert!(FastSyncReadBlocks::new(&status, 3).is_err());
+}
+
+#[test]
+fn fast_sync_read_is_for_x_series_firmware_45_and_later() {
+    let ping = |model, firmware| PingReply {
+        model: ModelNumber(model),
+        firmware,
+    };
+    // XM430-W350, XL430-W250, XL330-M288.
+    for model in [1020, 1060, 1200] {
+        assert!(!ping(model, 44).supports_fast_sync_read());
+        assert!(ping(model, 45).supports_fast_sync_read());
+        assert!(ping(model, 52).supports_fast_sync_read());
+    }
+    // A model this crate does not know (an MX-28 on Protocol 2.0): never assumed.
+    assert!(!ping(30, 52).supports_fast_sync_read());
+}
+
+#[test]
+fn a_sync_read_of_n_servos_is_14_plus_n_bytes_and_its_replies_11_plus_l_each() {
+    let ids: Vec<ServoId> = (1..=5).map(id).collect();
+    let frame = built(|b| dynamixel::sync_read(b, PRESENT_POSITION, 4, &ids));
+    assert_eq!(frame.len(), PresentRead::Sync.request_bytes(5));
+    let frame = built(|b| dynamixel::fast_sync_read(b, PRESENT_POSITION, 4, &ids));
+    assert_eq!(frame.len(), PresentRead::FastSync.request_bytes(5));
+    let reply = built(|b| dynamixel::encode_status(b, id(1), ErrorField::OK, &[0; 4]));
+    assert_eq!(5 * reply.len(), PresentRead::Sync.reply_bytes(5, 4));
 }
 
 #[test]

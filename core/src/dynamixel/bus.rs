@@ -31,6 +31,9 @@
 //!   later still cannot be told from an answer to the next request (a Protocol 2.0 status
 //!   does not say what it answers), which is why callers close a read before the next
 //!   frame rather than let it run on.
+//! - [`ServoBus::write_goals_and_request`] and [`ServoBus::present_read`] have defaults (the
+//!   two calls in turn; Sync Read): override them to send both frames at once, or to read
+//!   with Fast Sync Read where the servos take it.
 
 use core::fmt;
 
@@ -165,6 +168,42 @@ impl Reading {
     }
 }
 
+/// Which instruction reads every present position in one request.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum PresentRead {
+    /// Sync Read (0x82): each servo answers with its own status, after its own return delay.
+    #[default]
+    Sync,
+    /// Fast Sync Read (0x8A, X-series firmware 45 and later): one status holds every
+    /// servo's answer, after the first servo's return delay.
+    FastSync,
+}
+
+impl PresentRead {
+    /// Bytes on the wire of the request for `servos` servos: `14 + n` either way.
+    pub const fn request_bytes(self, servos: usize) -> usize {
+        14 + servos
+    }
+
+    /// Bytes on the wire of the replies, `length` data bytes each, unstuffed: `n (11 + L)`
+    /// for Sync Read, `8 + n (L + 4)` (each servo's error, ID, data and CRC in one status)
+    /// for Fast Sync Read.
+    pub const fn reply_bytes(self, servos: usize, length: usize) -> usize {
+        match self {
+            PresentRead::Sync => servos * (11 + length),
+            PresentRead::FastSync => 8 + servos * (length + 4),
+        }
+    }
+
+    /// The instruction's name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            PresentRead::Sync => "Sync Read",
+            PresentRead::FastSync => "Fast Sync Read",
+        }
+    }
+}
+
 /// What streaming needs from a Dynamixel bus. See the module documentation for the
 /// contract of each method.
 pub trait ServoBus {
@@ -202,6 +241,28 @@ pub trait ServoBus {
     /// must send its next frame calls this rather than let replies meet the frame on the
     /// wire.
     fn close_present(&mut self, readings: &mut [Reading]) -> Result<(), Self::Error>;
+
+    /// [`ServoBus::write_goals`] then [`ServoBus::request_present`] for the same servos: what
+    /// a closed loop sends every frame. An implementation may send both frames at once (one
+    /// system call on a host: the Sync Write needs no answer, so the request can follow it
+    /// on the wire straight away); the errors and the open request are as for the two calls.
+    fn write_goals_and_request(
+        &mut self,
+        ids: &[ServoId],
+        goals: &[Ticks],
+    ) -> Result<(), Self::Error> {
+        self.write_goals(ids, goals)?;
+        self.request_present(ids)
+    }
+
+    /// How [`ServoBus::request_present`] would read `ids` now: a Sync Read (one reply per
+    /// servo, each after its return delay) unless the implementation knows every one of them
+    /// takes a Fast Sync Read (one reply for all, one return delay). Callers use it to work
+    /// out the time a read takes on the wire.
+    fn present_read(&self, ids: &[ServoId]) -> PresentRead {
+        let _ = ids;
+        PresentRead::Sync
+    }
 
     /// Turns torque on or off (Torque Enable, address 64).
     fn set_torque(&mut self, id: ServoId, on: bool) -> Result<(), Self::Error> {

@@ -51,7 +51,7 @@ pub use packet::{
 pub use receiver::Receiver;
 pub use status::{
     ErrorField, ErrorNumber, FastSyncReadBlock, FastSyncReadBlocks, HardwareError,
-    HardwareErrorStatus, PingReply,
+    HardwareErrorStatus, PingReply, FAST_SYNC_READ_FIRMWARE,
 };
 
 /// A servo's ID on the bus: 0..=252 for one servo, or [`ServoId::BROADCAST`] for all of them.

@@ -4,7 +4,10 @@
 
 use core::fmt;
 
-use super::control_table::ModelNumber;
+use super::control_table::{Model, ModelNumber};
+
+/// The first X-series firmware version that takes Fast Sync Read (0x8A).
+pub const FAST_SYNC_READ_FIRMWARE: u8 = 45;
 use super::instructions::ParamError;
 use super::packet::StatusPacket;
 use super::{Instruction, ServoId};
@@ -257,6 +260,12 @@ impl PingReply {
                 length: params.len(),
             }),
         }
+    }
+
+    /// True when the servo takes Fast Sync Read (0x8A): an X-series model this crate knows,
+    /// on firmware [`FAST_SYNC_READ_FIRMWARE`] or later (the e-Manual's condition).
+    pub fn supports_fast_sync_read(&self) -> bool {
+        Model::from_number(self.model).is_some() && self.firmware >= FAST_SYNC_READ_FIRMWARE
     }
 
     /// The three reply parameters, for the device side.
