@@ -48,7 +48,10 @@ impl Server {
         shared.faults.extend(events);
     }
 
-    /// Encodes replies, applies per-response faults and queues them for the wire.
+    /// Encodes replies, applies per-response faults and queues them for the wire. A combined
+    /// reply (from the broadcast ID) carries every involved servo's answer in one frame, so a
+    /// fault aimed at any of them strikes the whole frame, as one bad answer spoils the
+    /// frame's CRC on a real bus.
     pub(super) fn emit(&mut self, sink: Collect) {
         for reply in sink.replies {
             let mut frame = vec![0u8; reply.params.len() * 2 + 16];
@@ -56,23 +59,31 @@ impl Server {
                 continue;
             };
             frame.truncate(n);
-            let servo_id = {
+            let answering: Vec<usize> = if reply.id.is_broadcast() && !sink.involved.is_empty() {
+                sink.involved.clone()
+            } else {
+                vec![reply.servo]
+            };
+            let servo_ids: Vec<(usize, dxl::ServoId)> = {
                 let shared = lock(&self.shared);
-                shared.servos.get(reply.servo).map(Servo::id)
+                answering
+                    .iter()
+                    .filter_map(|&i| shared.servos.get(i).map(|s| (i, s.id())))
+                    .collect()
             };
             let mut struck = Vec::new();
             let mut late = Duration::ZERO;
             let mut dropped = false;
             let mut junk = Vec::new();
-            if let Some(servo_id) = servo_id {
-                let received = self.faults.received.get(reply.servo).copied().unwrap_or(0);
+            if !servo_ids.is_empty() {
                 for (k, fault) in self.faults.faults.iter().enumerate() {
-                    if !fault.kind.is_per_response()
-                        || !fault.target.hits(servo_id)
-                        || received <= fault.after
-                    {
+                    let received = |i: usize| self.faults.received.get(i).copied().unwrap_or(0);
+                    let hit = servo_ids
+                        .iter()
+                        .find(|(i, id)| fault.target.hits(*id) && received(*i) > fault.after);
+                    let Some(&(_, servo_id)) = hit.filter(|_| fault.kind.is_per_response()) else {
                         continue;
-                    }
+                    };
                     let Some(strikes) = self.faults.strikes.get_mut(k) else {
                         continue;
                     };

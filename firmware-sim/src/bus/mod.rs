@@ -198,6 +198,13 @@ impl VirtualBus {
             .is_some()
     }
 
+    /// Makes the servo report firmware `version` (see [`Servo::set_firmware_version`]);
+    /// false if no such servo.
+    pub fn set_firmware_version(&self, id: ServoId, version: u8) -> bool {
+        self.with_servo(id, |s, _| s.set_firmware_version(version))
+            .is_some()
+    }
+
     /// Stops serving; the pty's path disappears. Also done on drop.
     pub fn stop(&mut self) {
         self.stop.store(true, Ordering::SeqCst);

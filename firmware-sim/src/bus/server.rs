@@ -44,6 +44,9 @@ pub(super) struct OwnedReply {
 pub(super) struct Collect {
     pub(super) replies: Vec<OwnedReply>,
     pub(super) goals: Vec<(usize, Ticks)>,
+    /// The servos the instruction reached (by config index): a combined reply (Fast Sync
+    /// Read, Fast Bulk Read) is all of theirs, so a fault aimed at any of them strikes it.
+    pub(super) involved: Vec<usize>,
 }
 
 impl Sink for Collect {
@@ -284,6 +287,7 @@ impl Server {
             }
             let events = strike_state_faults(&mut self.faults, &mut shared.servos, &involved, now);
             shared.faults.extend(events);
+            sink.involved = involved;
         }
         self.emit(sink);
     }

@@ -214,6 +214,13 @@ impl Servo {
         self.update(now);
     }
 
+    /// Makes the servo report firmware `version` (Firmware Version, 6, and its ping reply)
+    /// until a factory reset, as an older or newer servo would: for clients that choose
+    /// their instructions by firmware. The instructions it answers stay the same.
+    pub fn set_firmware_version(&mut self, version: u8) {
+        self.put(table::FIRMWARE_VERSION, i64::from(version));
+    }
+
     /// A hardware error occurs: its bit goes into Hardware Error Status, torque goes off and
     /// stays off until a reboot (a shutdown, whatever Shutdown (63) selects, so a fault
     /// injected for a test always has its effect).
