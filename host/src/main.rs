@@ -233,7 +233,8 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
     ))?;
     let present = stream::check_servos(&mut bus, &rig).map_err(Failure::run)?;
     let delays = stream::return_delays_us(&mut bus, &rig).map_err(Failure::run)?;
-    stream::check_wire(rig.servo_map.len(), baud, rate, a.read_every, &delays)
+    let read = bus.present_read(&rig.servo_ids());
+    stream::check_wire(rig.servo_map.len(), baud, rate, a.read_every, read, &delays)
         .map_err(Failure::input)?;
     let outside = stream::outside_limits(&rig, &present).map_err(Failure::run)?;
     if a.refuse_outside_limits && !outside.is_empty() {

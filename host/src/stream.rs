@@ -15,6 +15,10 @@
 //! reads fail `max_missed_reads` times in a row ends the stream. Sleeps wake at once on
 //! SIGINT, SIGTERM and SIGHUP. Whatever ends the stream, the exit policy runs before
 //! [`stream`] returns.
+//!
+//! A closed loop (a read every frame) sends each frame's goals and its read together
+//! ([`ServoBus::write_goals_and_request`]); the read is a Fast Sync Read where the bus says
+//! the servos take it, and [`check_wire`] counts its bytes and its one return delay.
 
 use crate::bus::BusError;
 use crate::clock::Clock;
@@ -22,7 +26,7 @@ use crate::csv_log::{CsvLog, LogError};
 use crate::rig::{Rig, MAX_CLIPS, MAX_JOINTS, MAX_KEYFRAMES, MAX_SERVOS};
 use crate::signals::{Signal, Stop};
 use armature_core::clip::ClipIndex;
-use armature_core::dynamixel::bus::{Micros, ReadFault, Reading, ServoBus};
+use armature_core::dynamixel::bus::{Micros, PresentRead, ReadFault, Reading, ServoBus};
 use armature_core::dynamixel::ServoId;
 use armature_core::layer::ClipLayer;
 use armature_core::playback::{GoalCounts, GoalStage, PlaybackError, Player};
@@ -334,43 +338,68 @@ fn wire(bytes: u64, baud: u32) -> Duration {
     Duration::from_nanos(bytes * 10 * 1_000_000_000 / u64::from(baud.max(1)))
 }
 
+/// Bytes on the wire of one frame to `servos` servos: the Sync Write of goals, and, with a
+/// read, its request and replies (unstuffed, as goals and positions in range always are).
+pub fn frame_bytes(servos: usize, read: Option<PresentRead>) -> u64 {
+    let write = 14 + 5 * servos;
+    let read = read.map_or(0, |r| r.request_bytes(servos) + r.reply_bytes(servos, 4));
+    (write + read) as u64
+}
+
+/// The time one frame needs on the wire: [`frame_bytes`] at ten bits a byte, and, with a
+/// read, the return delays: every servo's for a Sync Read (each waits its own before it
+/// answers, in turn), the first servo's for a Fast Sync Read (one reply for all). This is
+/// the wire's limit on a closed loop's period.
+pub fn frame_wire_time(
+    servos: usize,
+    baud: u32,
+    read: Option<PresentRead>,
+    return_delays_us: &[u32],
+) -> Duration {
+    let delays: u64 = match read {
+        None => 0,
+        Some(PresentRead::Sync) => return_delays_us.iter().map(|&d| u64::from(d)).sum(),
+        Some(PresentRead::FastSync) => return_delays_us.first().map_or(0, |&d| u64::from(d)),
+    };
+    wire(frame_bytes(servos, read), baud) + Duration::from_micros(delays)
+}
+
 /// Checks that a frame leaves the bus the time it needs: the Sync Write of every goal, and,
-/// when reads are on, the Sync Read, each servo's return delay and its reply, before the
-/// next frame's Sync Write (on a half-duplex bus they cannot overlap). Says, when it does
-/// not fit, what rate would.
+/// when reads are on, the read (`read`: Sync Read or Fast Sync Read, as the bus will send
+/// it), its return delays and its replies, before the next frame's Sync Write (on a
+/// half-duplex bus they cannot overlap). Says, when it does not fit, what rate would.
 pub fn check_wire(
     servos: usize,
     baud: u32,
     rate_hz: f64,
     read_every: u32,
+    read: PresentRead,
     return_delays_us: &[u32],
 ) -> Result<(), StreamError> {
-    let n = servos as u64;
-    let write = wire(14 + 5 * n, baud);
-    let read = if read_every > 0 {
-        let delays: u64 = return_delays_us.iter().map(|&d| u64::from(d)).sum();
-        wire(14 + n, baud) + wire((11 + 4) * n, baud) + Duration::from_micros(delays)
-    } else {
-        Duration::ZERO
-    };
-    let needed = write + read;
+    let reads = (read_every > 0).then_some(read);
+    let needed = frame_wire_time(servos, baud, reads, return_delays_us);
     let period = Duration::from_secs_f64(1.0 / rate_hz);
     if needed <= period {
         return Ok(());
     }
     let most = 1.0 / needed.as_secs_f64();
-    let what = if read_every > 0 {
-        format!(
+    let what = match reads {
+        Some(PresentRead::Sync) => format!(
             "a Sync Write to {servos} servos and a Sync Read of them (their replies after \
              return delays of {} µs in all) take {} µs on the wire at {baud} bps",
             return_delays_us.iter().sum::<u32>(),
             needed.as_micros()
-        )
-    } else {
-        format!(
+        ),
+        Some(PresentRead::FastSync) => format!(
+            "a Sync Write to {servos} servos and a Fast Sync Read of them (one reply after a \
+             return delay of {} µs) take {} µs on the wire at {baud} bps",
+            return_delays_us.first().copied().unwrap_or(0),
+            needed.as_micros()
+        ),
+        None => format!(
             "a Sync Write to {servos} servos takes {} µs on the wire at {baud} bps",
             needed.as_micros()
-        )
+        ),
     };
     let fix = if read_every > 0 {
         ", or --read-every 0, or lower the servos' Return Delay Time (address 9)"
@@ -652,7 +681,17 @@ fn run_frames(
         if sent_at.saturating_duration_since(due) > period / 2 {
             summary.late_frames += 1;
         }
-        bus.write_goals(&ids, player.goals())?;
+        let read_now = opts.read_every > 0 && summary.frames_sent % u64::from(opts.read_every) == 0;
+        if read_now {
+            // Goals and read together: one write on a host, nothing in between on the wire.
+            bus.write_goals_and_request(&ids, player.goals())?;
+            feedback
+                .readings
+                .iter_mut()
+                .for_each(|r| *r = Reading::Pending);
+        } else {
+            bus.write_goals(&ids, player.goals())?;
+        }
         summary.frames_sent += 1;
         summary.goals = player.stage().counts();
         let elapsed = sent_at.duration_since(start);
@@ -662,15 +701,8 @@ fn run_frames(
         summary.last_goals.extend_from_slice(player.goals());
         let time_s = k as f64 / rate;
 
-        let read_now =
-            opts.read_every > 0 && (summary.frames_sent - 1) % u64::from(opts.read_every) == 0;
         if read_now {
-            bus.request_present(&ids)?;
             summary.reads += 1;
-            feedback
-                .readings
-                .iter_mut()
-                .for_each(|r| *r = Reading::Pending);
             feedback.goals.clear();
             feedback.goals.extend_from_slice(player.goals());
         }

@@ -269,9 +269,9 @@ fn cases() -> Vec<Case> {
         case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2"], 0, "done: 21 of 21 frames").stdout().arm_bus().all_torque(1),
         case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--on-exit", "release"], 0, "torque released").stdout().arm_bus().all_torque(0),
         case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--interp", "step", "--read-every", "0"], 0, "torque held").stdout().arm_bus().all_torque(1),
-        // At 57600 bps a frame with a read takes 25.6 ms on the wire: refused at 100 Hz
-        // before torque, played at 30 Hz.
-        case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--baud", "57600"], 2, "give --rate at most 39, or --read-every 0").arm_bus().untouched(),
+        // At 57600 bps a frame with a read takes 18.9 ms on the wire (a Fast Sync Read: the
+        // virtual servos' firmware takes it): refused at 100 Hz before torque, played at 30 Hz.
+        case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--baud", "57600"], 2, "give --rate at most 52, or --read-every 0").arm_bus().untouched(),
         case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--baud", "57600", "--rate", "30"], 0, "done:").stdout().arm_bus().all_torque(1),
         case(&["play", "{arm}", "--port", "{port}", "--duration", "0.2", "--rate", "5000"], 2, "leaves 200 µs a frame").arm_bus().untouched(),
         case(&["play", "{arm}", "--port", "{port}", "--duration", "0.1", "--rate", "2000", "--read-every", "0"], 0, "done:").stdout().arm_bus().all_torque(1),

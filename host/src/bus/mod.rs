@@ -10,22 +10,29 @@
 //! have arrived, without ever sleeping to let the line go quiet. Every failure is put into
 //! words that say which servo and what happened ("servo 12: hardware error: overheating").
 //!
-//! The errors and their words are in `error`, the open Sync Read's bookkeeping in `read`;
-//! what they define is re-exported here, so `bus::BusError` and the rest keep their paths.
+//! Present positions are read with Fast Sync Read (one status for every servo, one return
+//! delay) when every servo's ping said it takes it (X-series firmware 45 and later), with
+//! Sync Read otherwise, and with Sync Read for good once Fast Sync Reads meet nothing but
+//! silence. A closed loop's frame (goals, then the read) leaves in one `write(2)`; looking
+//! for replies that may not wait is one `read(2)`, and only a wait sleeps in `ppoll(2)`.
+//!
+//! The errors and their words are in `error`, the open read's bookkeeping in `read`, the
+//! non-blocking streaming handle in `line`; what they define is re-exported here, so
+//! `bus::BusError` and the rest keep their paths.
 
 mod error;
+mod line;
 mod read;
 
 pub use error::{describe_status, BusError};
 
-use armature_core::dynamixel::bus::{Micros, Reading, ServoBus};
-use armature_core::dynamixel::control_table::{self as ct, Address, PRESENT_POSITION};
-use armature_core::dynamixel::{
-    self as dxl, sync_write_goal_positions, HardwareErrorStatus, PingReply, Receiver, ServoId,
-};
+use armature_core::dynamixel::bus::{Micros, PresentRead, Reading, ServoBus};
+use armature_core::dynamixel::control_table::{self as ct, Address};
+use armature_core::dynamixel::{HardwareErrorStatus, PingReply, Receiver, ServoId};
 use armature_core::servo::Ticks;
 use dynamixel2::TransferError;
 use error::{not_a_port, with_attempts, Failure};
+use line::Line;
 use read::OpenRead;
 use serial2::SerialPort;
 use std::io;
@@ -43,6 +50,16 @@ pub const SETTLE_AFTER_ERROR: Duration = Duration::from_millis(150);
 /// Bytes of Present Position.
 const PRESENT_LEN: u16 = 4;
 
+/// Fast Sync Reads in a row that met nothing but silence before the bus reads with Sync
+/// Read instead: a servo whose firmware version promises Fast Sync Read but that ignores it
+/// would otherwise never be read. More than one, so that a single lost reply (a servo
+/// unplugged for a moment) does not give up the faster read for the rest of the stream.
+const FAST_READ_SILENCES: u32 = 3;
+
+/// The receive buffer: a Fast Sync Read reply of 64 servos (8 + 8n bytes) with room for
+/// stuffing.
+const RX_CAPACITY: usize = 1024;
+
 /// Counts of what crossed the bus, for the summary and the benchmarks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct BusCounters {
@@ -54,20 +71,31 @@ pub struct BusCounters {
     pub bytes_read: u64,
     /// Frames that failed core's receiver's checks while reading present positions.
     pub bad_frames: u64,
+    /// Reads of present positions sent as Fast Sync Read.
+    pub fast_reads: u64,
+    /// Reads of present positions sent as Sync Read.
+    pub sync_reads: u64,
 }
 
 /// A Dynamixel Protocol 2.0 bus on a serial port.
 pub struct SerialBus {
     bus: dynamixel2::Bus<Vec<u8>, Vec<u8>>,
     port: SerialPort,
+    line: Line,
     path: PathBuf,
     baud: u32,
     retries: u32,
     counters: BusCounters,
     frame: Vec<u8>,
-    rx: Receiver<512>,
+    rx: Receiver<RX_CAPACITY>,
     read: Option<OpenRead>,
     chunk: Vec<u8>,
+    /// By ID: the servo's ping said it takes Fast Sync Read.
+    fast_capable: Vec<bool>,
+    /// Fast Sync Read may be used (off when asked, or after [`FAST_READ_SILENCES`]).
+    fast_allowed: bool,
+    /// Fast Sync Reads in a row that nobody answered.
+    fast_silences: u32,
 }
 
 impl std::fmt::Debug for SerialBus {
@@ -111,9 +139,11 @@ impl SerialBus {
         };
         let bus = dynamixel2::Bus::open(path, baud).map_err(open_error)?;
         let port = bus.serial_port().try_clone().map_err(open_error)?;
+        let line = Line::new(&port).map_err(open_error)?;
         Ok(SerialBus {
             bus,
             port,
+            line,
             path: path.to_path_buf(),
             baud,
             retries: DEFAULT_RETRIES,
@@ -121,8 +151,18 @@ impl SerialBus {
             frame: Vec::new(),
             rx: Receiver::new(),
             read: None,
-            chunk: vec![0; 512],
+            chunk: vec![0; RX_CAPACITY],
+            fast_capable: vec![false; 256],
+            fast_allowed: true,
+            fast_silences: 0,
         })
+    }
+
+    /// Allows Fast Sync Read where every servo read takes it (the default), or reads with
+    /// Sync Read whatever they take (`false`; for comparing the two).
+    pub fn set_fast_sync_read(&mut self, allowed: bool) {
+        self.fast_allowed = allowed;
+        self.fast_silences = 0;
     }
 
     /// The port's path.
@@ -226,13 +266,14 @@ impl SerialBus {
             s.counters.bytes_written += 10;
             s.bus.ping(id.get())
         })?;
-        Ok((
-            PingReply {
-                model: ct::ModelNumber(r.data.model),
-                firmware: r.data.firmware,
-            },
-            r.alert,
-        ))
+        let reply = PingReply {
+            model: ct::ModelNumber(r.data.model),
+            firmware: r.data.firmware,
+        };
+        if let Some(slot) = self.fast_capable.get_mut(usize::from(id.get())) {
+            *slot = reply.supports_fast_sync_read();
+        }
+        Ok((reply, r.alert))
     }
 
     /// Lets the bus go quiet, then throws away whatever arrived meanwhile (late replies to
@@ -297,71 +338,63 @@ impl ServoBus for SerialBus {
     /// checked byte for byte against dynamixel2's) and written straight to the port in one
     /// system call.
     fn write_goals(&mut self, ids: &[ServoId], goals: &[Ticks]) -> Result<(), BusError> {
-        let n = ids.len().min(goals.len());
-        // A frame is never larger than its unstuffed size plus one stuffing byte per three
-        // bytes of body.
-        let unstuffed = 14 + 5 * n;
-        self.frame.resize(unstuffed + unstuffed / 3 + 1, 0);
-        let items = ids.iter().copied().zip(goals.iter().copied());
-        let len = sync_write_goal_positions(&mut self.frame, items).map_err(|source| {
-            BusError::Encode {
-                what: "Sync Write of goals",
-                source,
-            }
-        })?;
-        let frame = self.frame.get(..len).unwrap_or(&[]);
-        self.port.write_all(frame).map_err(|e| self.io(e))?;
-        self.counters.bytes_written += len as u64;
+        self.frame.clear();
+        let len = self.encode_goals(ids, goals)?;
+        self.send(len)?;
         self.counters.sync_write_bytes += len as u64;
         Ok(())
     }
 
     fn request_present(&mut self, ids: &[ServoId]) -> Result<(), BusError> {
-        self.close_read();
-        // Whatever is left of earlier replies goes before the new request is out, so it
-        // cannot be taken for the new replies.
-        self.receive(Duration::ZERO)?;
-        self.rx.line_idle();
-        self.drain_frames();
-        self.rx.clear();
-        let n = ids.len();
-        self.frame.resize(14 + n + (14 + n) / 3 + 1, 0);
-        let len = dxl::sync_read(&mut self.frame, PRESENT_POSITION, PRESENT_LEN, ids).map_err(
-            |source| BusError::Encode {
-                what: "Sync Read of present positions",
-                source,
-            },
-        )?;
-        let frame = self.frame.get(..len).unwrap_or(&[]);
-        self.port.write_all(frame).map_err(|e| self.io(e))?;
-        self.counters.bytes_written += len as u64;
-        // Long enough for every reply on the wire, each servo's default 500 µs return delay
-        // and an operating system's scheduling; the caller's waits are usually shorter.
-        let reply_bytes = (11 + u64::from(PRESENT_LEN)) * n as u64;
-        let wire_us = (len as u64 + reply_bytes) * 10 * 1_000_000 / u64::from(self.baud.max(1));
-        let closes_at = Instant::now()
-            + Duration::from_micros(wire_us + 500 * n as u64)
-            + Duration::from_millis(30);
-        self.read = Some(OpenRead {
-            ids: ids.to_vec(),
-            readings: vec![Reading::Pending; n],
-            garbled: vec![false; n],
-            closes_at,
-        });
+        self.before_request()?;
+        let kind = self.present_read(ids);
+        let len = self.encode_request(ids, kind)?;
+        self.send(len)?;
+        self.open_read(ids, kind, len);
         Ok(())
     }
 
+    /// The Sync Write and the read in one buffer and one `write(2)`: on the wire the request
+    /// follows the goals at once either way, since nobody answers a Sync Write.
+    fn write_goals_and_request(
+        &mut self,
+        ids: &[ServoId],
+        goals: &[Ticks],
+    ) -> Result<(), BusError> {
+        self.before_request()?;
+        let goals_len = self.encode_goals(ids, goals)?;
+        let kind = self.present_read(ids);
+        let request_len = self.encode_request(ids, kind)?;
+        self.send(goals_len + request_len)?;
+        self.counters.sync_write_bytes += goals_len as u64;
+        self.open_read(ids, kind, request_len);
+        Ok(())
+    }
+
+    fn present_read(&self, ids: &[ServoId]) -> PresentRead {
+        let all_fast = !ids.is_empty()
+            && ids.iter().all(|id| {
+                self.fast_capable
+                    .get(usize::from(id.get()))
+                    .copied()
+                    .unwrap_or(false)
+            });
+        if self.fast_allowed && all_fast {
+            PresentRead::FastSync
+        } else {
+            PresentRead::Sync
+        }
+    }
+
     fn close_present(&mut self, readings: &mut [Reading]) -> Result<(), BusError> {
-        // A reply cut off mid-frame will not be completed: count it as garbled now.
+        // Bytes already in the port may complete a reply: take them (no waiting); then a
+        // reply cut off mid-frame will not be completed, so it counts as garbled now.
+        self.receive(Duration::ZERO)?;
         self.rx.line_idle();
         self.drain_frames();
-        if let Some(read) = self.read.as_mut() {
-            read.close();
-            for (out, r) in readings.iter_mut().zip(&read.readings) {
-                *out = *r;
-            }
+        if let Some(read) = self.end_read() {
+            read.copy_to(readings);
         }
-        self.read = None;
         Ok(())
     }
 
@@ -375,25 +408,19 @@ impl ServoBus for SerialBus {
             let now = Instant::now();
             let done = read.complete();
             let expired = now >= read.closes_at;
-            if done || expired || now >= until {
-                if !done && expired {
+            if done || expired {
+                if !done {
                     self.rx.line_idle();
                     self.drain_frames();
                 }
-                let Some(read) = self.read.as_mut() else {
-                    return Ok(true);
-                };
-                if !read.complete() && expired {
-                    read.close();
+                if let Some(read) = self.end_read() {
+                    read.copy_to(readings);
                 }
-                for (out, r) in readings.iter_mut().zip(&read.readings) {
-                    *out = *r;
-                }
-                let complete = read.complete();
-                if complete {
-                    self.read = None;
-                }
-                return Ok(complete);
+                return Ok(true);
+            }
+            if now >= until {
+                read.copy_to(readings);
+                return Ok(false);
             }
             let next = until.min(read.closes_at);
             self.receive(next.saturating_duration_since(now))?;

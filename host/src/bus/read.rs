@@ -1,18 +1,30 @@
-//! The open Sync Read of Present Position and its bookkeeping: which servos have answered,
-//! which answers came garbled, when the read closes, and the moving of received bytes
-//! through core's [`Receiver`](armature_core::dynamixel::Receiver) into it. Nothing here
-//! writes to the port, nor waits longer than its caller allows; the request, the polling
-//! and the closing are the parent module's `ServoBus` methods, which must stay together in
-//! one trait impl.
+//! The open read of Present Position (a Sync Read or a Fast Sync Read) and its
+//! bookkeeping: which servos have answered, which answers came garbled, when the read
+//! closes, and the moving of received bytes through core's
+//! [`Receiver`](armature_core::dynamixel::Receiver) into it; and the encoding and sending
+//! of the streaming frames. Nothing here waits longer than its caller allows; the request,
+//! the polling and the closing are the parent module's `ServoBus` methods, which must stay
+//! together in one trait impl.
 
-use super::{BusError, SerialBus};
-use armature_core::dynamixel::bus::{ReadFault, Reading};
-use armature_core::dynamixel::{self as dxl, ServoId};
+use super::{BusError, SerialBus, FAST_READ_SILENCES, PRESENT_LEN};
+use armature_core::dynamixel::bus::{PresentRead, ReadFault, Reading};
+use armature_core::dynamixel::control_table::PRESENT_POSITION;
+use armature_core::dynamixel::{
+    self as dxl, sync_write_goal_positions, ErrorField, FastSyncReadBlocks, ServoId,
+};
 use armature_core::servo::Ticks;
 use std::io;
 use std::time::{Duration, Instant};
 
-/// The Sync Read of Present Position waiting for its replies.
+/// How long a request stays open beyond its replies' time on the wire and the servos'
+/// return delays: an operating system's scheduling; the caller's waits are usually shorter.
+const REPLY_MARGIN: Duration = Duration::from_millis(30);
+
+/// The Return Delay Time a servo has unless told otherwise (250 × 2 µs), assumed for the
+/// reply timeout: the bus does not read each servo's.
+const DEFAULT_RETURN_DELAY_US: u64 = 500;
+
+/// The read of Present Position waiting for its replies.
 // Open to the parent module: its `ServoBus` methods make, poll and close the read.
 pub(super) struct OpenRead {
     pub(super) ids: Vec<ServoId>,
@@ -21,11 +33,73 @@ pub(super) struct OpenRead {
     // reply comes, the servo's answer was corrupted rather than missing.
     pub(super) garbled: Vec<bool>,
     pub(super) closes_at: Instant,
+    pub(super) kind: PresentRead,
 }
 
 impl OpenRead {
     pub(super) fn complete(&self) -> bool {
         !self.readings.contains(&Reading::Pending)
+    }
+
+    /// Copies the readings into the caller's (the shorter of the two counts).
+    pub(super) fn copy_to(&self, out: &mut [Reading]) {
+        for (o, r) in out.iter_mut().zip(&self.readings) {
+            *o = *r;
+        }
+    }
+
+    /// True when nothing at all came back: every servo silent, no garbled frame.
+    fn silent(&self) -> bool {
+        !self.garbled.contains(&true)
+            && self
+                .readings
+                .iter()
+                .all(|r| *r == Reading::Missed(ReadFault::Timeout))
+    }
+
+    /// Marks the first servo still waiting as garbled: a frame failed its checks in its place.
+    fn garble_next(&mut self) {
+        if let Some(i) = self.readings.iter().position(|r| *r == Reading::Pending) {
+            if let Some(g) = self.garbled.get_mut(i) {
+                *g = true;
+            }
+        }
+    }
+
+    /// Marks every servo still waiting as garbled: the one reply of a Fast Sync Read failed
+    /// its checks.
+    fn garble_all(&mut self) {
+        for (r, g) in self.readings.iter().zip(self.garbled.iter_mut()) {
+            if *r == Reading::Pending {
+                *g = true;
+            }
+        }
+    }
+
+    /// Enters servo `id`'s answer: `data` its Present Position, `error` its error field.
+    fn answer(&mut self, id: ServoId, error: ErrorField, data: &[u8]) {
+        let Some(i) = self.ids.iter().position(|&x| x == id) else {
+            return;
+        };
+        let Some(slot) = self.readings.get_mut(i) else {
+            return;
+        };
+        if *slot != Reading::Pending {
+            return; // a second answer from the same servo: not this request's
+        }
+        *slot = if error.alert() || error.error().is_some() {
+            Reading::Missed(ReadFault::Status(error))
+        } else {
+            match *data {
+                [a, b, c, d] => Reading::Position(Ticks(i32::from_le_bytes([a, b, c, d]))),
+                _ => {
+                    if let Some(g) = self.garbled.get_mut(i) {
+                        *g = true;
+                    }
+                    Reading::Pending
+                }
+            }
+        };
     }
 
     pub(super) fn close(&mut self) {
@@ -50,72 +124,189 @@ impl OpenRead {
             // An instruction: a half-duplex adapter echoing what was sent.
             Ok(Err(_)) => return,
             Err(_) => {
-                if let Some(i) = self.readings.iter().position(|r| *r == Reading::Pending) {
-                    if let Some(g) = self.garbled.get_mut(i) {
-                        *g = true;
-                    }
+                match self.kind {
+                    PresentRead::Sync => self.garble_next(),
+                    PresentRead::FastSync => self.garble_all(),
                 }
                 return;
             }
         };
-        let Some(i) = self.ids.iter().position(|&id| id == status.id) else {
+        if !status.id.is_broadcast() {
+            // One servo's own status: the answer to a Sync Read.
+            self.answer(status.id, status.error, status.params);
             return;
-        };
-        let Some(slot) = self.readings.get_mut(i) else {
-            return;
-        };
-        if *slot != Reading::Pending {
-            return; // a second answer from the same servo: not this request's
         }
-        *slot = if status.error.alert() || status.error.error().is_some() {
-            Reading::Missed(ReadFault::Status(status.error))
-        } else {
-            match *status.params {
-                [a, b, c, d] => Reading::Position(Ticks(i32::from_le_bytes([a, b, c, d]))),
-                _ => {
-                    if let Some(g) = self.garbled.get_mut(i) {
-                        *g = true;
-                    }
-                    Reading::Pending
+        // The one status of a Fast Sync Read: core's codec splits it into each servo's
+        // block (error, ID, data). One whose sizes do not add up is garbled as a whole.
+        match FastSyncReadBlocks::new(&status, PRESENT_LEN) {
+            Ok(blocks) => {
+                for b in blocks {
+                    self.answer(b.id, b.error, b.data);
                 }
             }
-        };
+            Err(_) => self.garble_all(),
+        }
     }
 }
 
 impl SerialBus {
-    /// Ends the open read, if any: what did not answer is missed.
-    pub(super) fn close_read(&mut self) {
-        if let Some(read) = self.read.as_mut() {
-            read.close();
+    /// Ends the open read, if any (what did not answer is missed), and returns it. Fast
+    /// Sync Reads that meet nothing but silence [`FAST_READ_SILENCES`] times in a row give
+    /// way to Sync Read.
+    pub(super) fn end_read(&mut self) -> Option<OpenRead> {
+        let mut read = self.read.take()?;
+        read.close();
+        if read.kind == PresentRead::FastSync {
+            if read.silent() {
+                self.fast_silences = self.fast_silences.saturating_add(1);
+                if self.fast_silences >= FAST_READ_SILENCES {
+                    self.fast_allowed = false;
+                }
+            } else {
+                self.fast_silences = 0;
+            }
         }
-        self.read = None;
+        Some(read)
+    }
+
+    /// Ends the open read, if any, throwing its readings away.
+    pub(super) fn close_read(&mut self) {
+        let _ = self.end_read();
+    }
+
+    /// Closes any open read and takes in whatever is left of earlier replies, so that it
+    /// cannot be taken for the replies to the request about to go out.
+    pub(super) fn before_request(&mut self) -> Result<(), BusError> {
+        self.close_read();
+        self.receive(Duration::ZERO)?;
+        self.rx.line_idle();
+        self.drain_frames();
+        self.rx.clear();
+        self.frame.clear();
+        Ok(())
+    }
+
+    /// Appends the Sync Write of goals to the frame buffer; returns its length.
+    pub(super) fn encode_goals(
+        &mut self,
+        ids: &[ServoId],
+        goals: &[Ticks],
+    ) -> Result<usize, BusError> {
+        let n = ids.len().min(goals.len());
+        // A frame is never larger than its unstuffed size plus one stuffing byte per three
+        // bytes of body.
+        let unstuffed = 14 + 5 * n;
+        let items = ids.iter().copied().zip(goals.iter().copied());
+        self.append(unstuffed, |buf| sync_write_goal_positions(buf, items))
+            .map_err(|source| BusError::Encode {
+                what: "Sync Write of goals",
+                source,
+            })
+    }
+
+    /// Appends the request of present positions to the frame buffer; returns its length.
+    pub(super) fn encode_request(
+        &mut self,
+        ids: &[ServoId],
+        kind: PresentRead,
+    ) -> Result<usize, BusError> {
+        let unstuffed = kind.request_bytes(ids.len());
+        let (what, result) = match kind {
+            PresentRead::Sync => (
+                "Sync Read of present positions",
+                self.append(unstuffed, |b| {
+                    dxl::sync_read(b, PRESENT_POSITION, PRESENT_LEN, ids)
+                }),
+            ),
+            PresentRead::FastSync => (
+                "Fast Sync Read of present positions",
+                self.append(unstuffed, |b| {
+                    dxl::fast_sync_read(b, PRESENT_POSITION, PRESENT_LEN, ids)
+                }),
+            ),
+        };
+        result.map_err(|source| BusError::Encode { what, source })
+    }
+
+    /// Runs an encoder on room for `unstuffed` bytes and their stuffing after what the frame
+    /// buffer holds, and keeps what it wrote.
+    fn append(
+        &mut self,
+        unstuffed: usize,
+        encode: impl FnOnce(&mut [u8]) -> Result<usize, dxl::EncodeError>,
+    ) -> Result<usize, dxl::EncodeError> {
+        let at = self.frame.len();
+        self.frame.resize(at + unstuffed + unstuffed / 3 + 1, 0);
+        let result = encode(self.frame.get_mut(at..).unwrap_or(&mut []));
+        let len = *result.as_ref().unwrap_or(&0);
+        self.frame.truncate(at + len);
+        result
+    }
+
+    /// Writes the first `len` bytes of the frame buffer to the port: one system call.
+    pub(super) fn send(&mut self, len: usize) -> Result<(), BusError> {
+        let frame = self.frame.get(..len).unwrap_or(&[]);
+        self.line.write_all(frame).map_err(|e| self.io(e))?;
+        self.counters.bytes_written += len as u64;
+        self.frame.clear();
+        Ok(())
+    }
+
+    /// Opens the read of `ids` just sent (`request_len` bytes), with a timeout long enough
+    /// for every reply on the wire and the return delays.
+    pub(super) fn open_read(&mut self, ids: &[ServoId], kind: PresentRead, request_len: usize) {
+        let n = ids.len();
+        let (reply_bytes, delays) = match kind {
+            PresentRead::Sync => (
+                kind.reply_bytes(n, usize::from(PRESENT_LEN)),
+                DEFAULT_RETURN_DELAY_US * n as u64,
+            ),
+            PresentRead::FastSync => (
+                kind.reply_bytes(n, usize::from(PRESENT_LEN)),
+                DEFAULT_RETURN_DELAY_US,
+            ),
+        };
+        match kind {
+            PresentRead::Sync => self.counters.sync_reads += 1,
+            PresentRead::FastSync => self.counters.fast_reads += 1,
+        }
+        let bytes = (request_len + reply_bytes) as u64;
+        let wire_us = bytes * 10 * 1_000_000 / u64::from(self.baud.max(1));
+        let closes_at = Instant::now() + Duration::from_micros(wire_us + delays) + REPLY_MARGIN;
+        self.read = Some(OpenRead {
+            ids: ids.to_vec(),
+            readings: vec![Reading::Pending; n],
+            garbled: vec![false; n],
+            closes_at,
+            kind,
+        });
     }
 
     /// Moves what the port has received into the receiver and accounts for every whole
-    /// frame, waiting at most `wait` for the first byte.
+    /// frame. With a zero `wait` this is one `read(2)`, which finds nothing or something at
+    /// once; otherwise it first waits at most `wait` for bytes.
     pub(super) fn receive(&mut self, wait: Duration) -> Result<(), BusError> {
-        // Millisecond resolution is serial2's; a wait under 1 ms polls once.
-        if self.port.set_read_timeout(wait).is_err() {
-            // Only on a handle that cannot take a timeout; reading then blocks no longer
-            // than the last timeout set, which is harmless.
+        if !wait.is_zero() && !self.line.wait_readable(wait).map_err(|e| self.io(e))? {
+            return Ok(());
         }
-        let n = match self.port.read(&mut self.chunk) {
-            Ok(0) => {
-                return Err(self.io(io::Error::from(io::ErrorKind::UnexpectedEof)));
+        let mut chunk = std::mem::take(&mut self.chunk);
+        let got = self.line.read_now(&mut chunk);
+        let result = match got {
+            Ok(Some(0)) => Err(self.io(io::Error::from(io::ErrorKind::UnexpectedEof))),
+            Ok(Some(n)) => {
+                self.take_bytes(chunk.get(..n).unwrap_or(&[]));
+                Ok(())
             }
-            Ok(n) => n,
-            Err(e)
-                if e.kind() == io::ErrorKind::TimedOut || e.kind() == io::ErrorKind::WouldBlock =>
-            {
-                return Ok(())
-            }
-            Err(e) if e.kind() == io::ErrorKind::Interrupted => return Ok(()),
-            Err(e) => return Err(self.io(e)),
+            Ok(None) => Ok(()),
+            Err(e) => Err(self.io(e)),
         };
-        self.counters.bytes_read += n as u64;
-        let chunk = std::mem::take(&mut self.chunk);
-        let mut rest = chunk.get(..n).unwrap_or(&[]);
+        self.chunk = chunk;
+        result
+    }
+
+    fn take_bytes(&mut self, bytes: &[u8]) {
+        self.counters.bytes_read += bytes.len() as u64;
+        let mut rest = bytes;
         while !rest.is_empty() {
             let taken = self.rx.push(rest);
             rest = rest.get(taken..).unwrap_or(&[]);
@@ -126,8 +317,6 @@ impl SerialBus {
                 self.counters.bad_frames += 1;
             }
         }
-        self.chunk = chunk;
-        Ok(())
     }
 
     pub(super) fn drain_frames(&mut self) {

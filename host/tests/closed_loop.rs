@@ -1,0 +1,155 @@
+//! The closed loop's read on the virtual servos (issue 18): `play --read-every 1` reads
+//! with Fast Sync Read where every servo's ping says its firmware takes it (X-series, 45 and
+//! later), with Sync Read otherwise or when asked, and with Sync Read for good once Fast
+//! Sync Reads meet nothing but silence; the wire time check counts the read the bus will
+//! send. What the servos received is read from the simulator's log, not from the host.
+//! Nothing here measures speed.
+
+use armature::bus::SerialBus;
+use armature::clock::SystemClock;
+use armature::rig::Rig;
+use armature::signals::Stop;
+use armature::stream::{self, OnExit, PlayLength, PlayOptions, StopReason};
+use armature::virtual_bus;
+use armature_core::clip::ClipIndex;
+use armature_core::dynamixel::bus::{PresentRead, ServoBus as _};
+use armature_core::dynamixel::{Instruction, ServoId};
+use armature_core::state::InterpolationMode;
+use armature_sim::{Fault, VirtualBus};
+use std::path::Path;
+use std::time::Duration;
+
+fn arm() -> Rig {
+    Rig::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../rigs/openmanipulator-x.toml"))
+        .unwrap()
+}
+
+fn id(n: u8) -> ServoId {
+    ServoId::new(n).unwrap()
+}
+
+/// The arm's servos on a virtual bus (faults as `armature sim --fault` spells them), and a
+/// port on it.
+fn bus_with(rig: &Rig, faults: &[&str]) -> (VirtualBus, SerialBus) {
+    let mut config = virtual_bus::config_for(rig, rig.baud);
+    for f in faults {
+        config = config.with_fault(f.parse::<Fault>().unwrap());
+    }
+    let sim = VirtualBus::start(config).unwrap();
+    let bus = SerialBus::open(sim.path(), rig.baud).unwrap();
+    (sim, bus)
+}
+
+/// Streams `frames` frames at 50 Hz with a read every frame; returns the summary.
+fn closed_loop(bus: &mut SerialBus, rig: &Rig, frames: u64) -> stream::Summary {
+    let present = stream::check_servos(bus, rig).unwrap();
+    stream::enable_torque(bus, rig, &present).unwrap();
+    let opts = PlayOptions {
+        clip: ClipIndex(0),
+        rate_hz: 50.0,
+        length: PlayLength::Frames(frames),
+        interpolation: InterpolationMode::Lerp,
+        on_exit: OnExit::Hold,
+        read_every: 1,
+        // A shared machine may stall a reply past a frame now and then; this is about
+        // which instruction goes out, not about every reply arriving.
+        max_missed_reads: 1000,
+    };
+    let s = stream::stream(
+        bus,
+        rig,
+        &opts,
+        &present,
+        &Stop::new(),
+        &SystemClock,
+        None,
+        &mut |_| Ok(()),
+    );
+    assert!(matches!(s.reason, StopReason::Finished), "{:?}", s.reason);
+    s
+}
+
+/// The reads the servos received, in order.
+fn reads(sim: &VirtualBus) -> Vec<Instruction> {
+    sim.log()
+        .into_iter()
+        .map(|l| l.instruction)
+        .filter(|i| matches!(i, Instruction::SyncRead | Instruction::FastSyncRead))
+        .collect()
+}
+
+#[test]
+fn servos_whose_firmware_takes_it_are_read_with_fast_sync_read() {
+    let rig = arm();
+    let (sim, mut bus) = bus_with(&rig, &[]);
+    // Nothing is known before the pings.
+    assert_eq!(bus.present_read(&rig.servo_ids()), PresentRead::Sync);
+    let s = closed_loop(&mut bus, &rig, 20);
+    assert_eq!(bus.present_read(&rig.servo_ids()), PresentRead::FastSync);
+    assert_eq!(reads(&sim), vec![Instruction::FastSyncRead; 20]);
+    assert_eq!(s.reads, 20);
+    assert_eq!(bus.counters().fast_reads, 20);
+    // The one reply per read was parsed into every servo's position.
+    assert!(s.max_tracking_error_ticks.is_some(), "{s:?}");
+    assert!(s.missed_replies < 20 * 5, "{s:?}");
+}
+
+#[test]
+fn older_firmware_or_a_forced_choice_is_read_with_sync_read() {
+    let rig = arm();
+    let (sim, mut bus) = bus_with(&rig, &[]);
+    // One servo on firmware 44 is enough: a Fast Sync Read needs every servo's part.
+    assert!(sim.set_firmware_version(id(13), 44));
+    let s = closed_loop(&mut bus, &rig, 10);
+    assert_eq!(bus.present_read(&rig.servo_ids()), PresentRead::Sync);
+    assert_eq!(reads(&sim), vec![Instruction::SyncRead; 10]);
+    assert!(s.max_tracking_error_ticks.is_some(), "{s:?}");
+
+    let (sim, mut bus) = bus_with(&rig, &[]);
+    bus.set_fast_sync_read(false);
+    closed_loop(&mut bus, &rig, 10);
+    assert_eq!(reads(&sim), vec![Instruction::SyncRead; 10]);
+}
+
+#[test]
+fn fast_sync_reads_met_by_silence_give_way_to_sync_read() {
+    let rig = arm();
+    // A drop aimed at servo 11 loses the first three combined replies after the five
+    // instructions of the checks and torque on (its answer is in each, so the whole frame
+    // goes): three Fast Sync Reads in a row meet silence.
+    let (sim, mut bus) = bus_with(&rig, &["drop@11:after=5:n=3"]);
+    let s = closed_loop(&mut bus, &rig, 12);
+    let got = reads(&sim);
+    assert_eq!(sim.fault_events().len(), 3, "{:?}", sim.fault_events());
+    assert_eq!(got.len(), 12);
+    assert_eq!(&got[..3], &[Instruction::FastSyncRead; 3]);
+    assert!(
+        got[3..].iter().all(|i| *i == Instruction::SyncRead),
+        "{got:?}"
+    );
+    assert!(s.missed_replies >= 15, "{s:?}");
+}
+
+#[test]
+fn the_wire_time_counts_the_read_the_bus_will_send() {
+    let delays = [500u32; 5];
+    // 39 bytes of goals; 19 of request; 5 x 15 of replies after five return delays.
+    assert_eq!(
+        stream::frame_wire_time(5, 1_000_000, Some(PresentRead::Sync), &delays),
+        Duration::from_micros(390 + 190 + 750 + 2500)
+    );
+    // One reply of 8 + 5 x 8 bytes, after one return delay.
+    assert_eq!(
+        stream::frame_wire_time(5, 1_000_000, Some(PresentRead::FastSync), &delays),
+        Duration::from_micros(390 + 190 + 480 + 500)
+    );
+    assert_eq!(
+        stream::frame_wire_time(5, 4_000_000, None, &delays),
+        Duration::from_nanos(97_500)
+    );
+    // 640 Hz fits a closed loop of Fast Sync Reads (1560 µs), not one of Sync Reads.
+    let check = |read| stream::check_wire(5, 1_000_000, 640.0, 1, read, &delays);
+    assert!(check(PresentRead::FastSync).is_ok());
+    let refused = check(PresentRead::Sync).unwrap_err().to_string();
+    assert!(refused.contains("give --rate at most 261"), "{refused}");
+}
