@@ -122,6 +122,18 @@ impl Loader<'_> {
         let (keyframes, clip_plans) = self.clips(&file, &pose_names)?;
         let servo_map = self.servos(&file, &joints.index, &joints.channels, angle_unit)?;
         let (baud, max_step_ticks) = self.bus(&file)?;
+        let servo_buses: Vec<_> = file
+            .servos
+            .iter()
+            .map(|s| (s.bus.as_ref(), s.id.span(), *s.id.get_ref()))
+            .collect();
+        let (buses, servo_bus) = super::buses::buses(
+            &file.buses,
+            &servo_buses,
+            baud,
+            &|span, message| self.err(span, message),
+            &|b| self.baud(b),
+        )?;
         let layers = super::layer::layers(
             &file
                 .clips
@@ -155,6 +167,8 @@ impl Loader<'_> {
             clips,
             servo_map,
             baud,
+            buses,
+            servo_bus,
             max_step_ticks,
             layers,
         })

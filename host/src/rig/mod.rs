@@ -10,9 +10,11 @@
 //!
 //! The work is split by job: `schema` is the file's shape as serde reads it, `load` parses
 //! it, turns spans into file:line:column and checks the header, joints and key poses,
-//! `clips` and `servos` check and build those sections, and `convert` holds the angle
-//! unit and the checks every number goes through.
+//! `clips` and `servos` check and build those sections, `buses` the `[[buses]]` a rig may
+//! spread its servos over, and `convert` holds the angle unit and the checks every number
+//! goes through.
 
+mod buses;
 mod clips;
 mod convert;
 mod layer;
@@ -20,6 +22,7 @@ mod load;
 mod schema;
 mod servos;
 
+pub use buses::{RigBus, MAX_BUSES};
 pub use convert::{number, AngleUnit};
 
 use armature_core::clip::{ClipIndex, ClipPool};
@@ -111,8 +114,12 @@ pub struct Rig {
     pub clips: ClipPool<'static, MAX_KEYFRAMES, MAX_CLIPS>,
     /// The servos in file order.
     pub servo_map: ServoMap<MAX_SERVOS>,
-    /// Bus rate, bits per second.
+    /// Bus rate, bits per second (the `[bus]` table's; each of [`Rig::buses`] has its own).
     pub baud: u32,
+    /// The buses the servos are wired to (one, unless the file has `[[buses]]`).
+    pub buses: Vec<RigBus>,
+    /// By servo (map order): its bus, an index into [`Rig::buses`].
+    pub servo_bus: Vec<usize>,
     /// Largest change of a goal between two frames, ticks (`None`: unlimited).
     pub max_step_ticks: Option<u32>,
     /// Each clip's layer, by clip index (`None`: the clip plays alone).

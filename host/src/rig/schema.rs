@@ -17,6 +17,8 @@ pub(super) struct RigFile {
     pub euler_order: Option<Spanned<String>>,
     pub angle_unit: Option<Spanned<String>>,
     pub bus: Option<BusFile>,
+    #[serde(default)]
+    pub buses: Vec<super::buses::BusesFile>,
     pub joints: Spanned<Vec<JointFile>>,
     #[serde(default)]
     pub key_poses: Vec<KeyPoseFile>,
@@ -96,6 +98,7 @@ pub(super) struct ServoFile {
     pub id: Spanned<i64>,
     pub model: Spanned<String>,
     pub joint: Spanned<String>,
+    pub bus: Option<Spanned<String>>,
     pub channel: Spanned<String>,
     pub direction: Option<Spanned<String>>,
     pub zero_tick_angle: Spanned<f64>,

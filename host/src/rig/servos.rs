@@ -156,32 +156,35 @@ impl Loader<'_> {
         Ok(map)
     }
 
+    /// A baud rate from the file (the `[bus]` table's or a `[[buses]]` entry's), checked.
+    pub(super) fn baud(&self, b: &toml::Spanned<i64>) -> Result<u32, RigError> {
+        let v = *b.get_ref();
+        match u32::try_from(v)
+            .ok()
+            .filter(|r| ct::baud_code(*r).is_some())
+        {
+            Some(rate) => Ok(rate),
+            None => {
+                let rates: Vec<String> = (0..=7u8)
+                    .filter_map(ct::baud_rate)
+                    .map(|r| r.to_string())
+                    .collect();
+                Err(self.err(
+                    b.span(),
+                    format!(
+                        "baud rate {v} is not one Dynamixel X-series servos use ({})",
+                        rates.join(", ")
+                    ),
+                ))
+            }
+        }
+    }
+
     /// The `[bus]` table: the baud rate (1 Mbps when absent) and the step limit.
     pub(super) fn bus(&self, file: &RigFile) -> Result<(u32, Option<u32>), RigError> {
         let baud = match file.bus.as_ref().and_then(|b| b.baud.as_ref()) {
             None => 1_000_000,
-            Some(b) => {
-                let v = *b.get_ref();
-                match u32::try_from(v)
-                    .ok()
-                    .filter(|r| ct::baud_code(*r).is_some())
-                {
-                    Some(rate) => rate,
-                    None => {
-                        let rates: Vec<String> = (0..=7u8)
-                            .filter_map(ct::baud_rate)
-                            .map(|r| r.to_string())
-                            .collect();
-                        return Err(self.err(
-                            b.span(),
-                            format!(
-                                "baud rate {v} is not one Dynamixel X-series servos use ({})",
-                                rates.join(", ")
-                            ),
-                        ));
-                    }
-                }
-            }
+            Some(b) => self.baud(b)?,
         };
         let max_step_ticks = match file.bus.as_ref().and_then(|b| b.max_step_ticks.as_ref()) {
             None => None,
