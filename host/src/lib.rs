@@ -5,6 +5,7 @@
 #![forbid(unsafe_code)]
 
 pub mod bus;
+pub mod buses;
 pub mod cli;
 pub mod clock;
 pub mod csv_log;

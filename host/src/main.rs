@@ -7,6 +7,7 @@
 //! `view` runs the exit policy first.
 
 use armature::bus::{BusError, SerialBus};
+use armature::buses::OpenBuses;
 use armature::cli::{self, ArgError, Cli, Command};
 use armature::clock::SystemClock;
 use armature::csv_log::CsvLog;
@@ -58,7 +59,7 @@ impl Failure {
                 BusError::UnsupportedBaud { .. }
                     | BusError::NotASerialPort { .. }
                     | BusError::NoSuchPort { .. }
-            )
+            ) | OpenError::Buses(_)
         );
         if input {
             Failure::input(error)
@@ -177,6 +178,31 @@ impl Armed<'_, '_> {
     }
 }
 
+/// [`Armed`] over every bus of a rig (`play`).
+struct ArmedBuses<'b, 'r> {
+    buses: &'b mut OpenBuses,
+    rig: &'r Rig,
+    on_exit: OnExit,
+    done: bool,
+}
+
+impl ArmedBuses<'_, '_> {
+    /// Runs the policy now on every bus; says what it did.
+    fn apply(&mut self) -> stream::ExitPolicyReport {
+        self.done = true;
+        self.buses.apply_exit_policy(self.rig, self.on_exit)
+    }
+}
+
+impl Drop for ArmedBuses<'_, '_> {
+    fn drop(&mut self) {
+        if !self.done {
+            let report = self.apply();
+            note(&report.text);
+        }
+    }
+}
+
 impl Drop for Armed<'_, '_> {
     fn drop(&mut self) {
         if !self.done {
@@ -218,23 +244,19 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
     };
     let stop = Stop::on_signals()
         .map_err(|e| Failure::run(anyhow::Error::new(e).context("cannot handle signals")))?;
-    let baud = a.bus.baud.unwrap_or(rig.baud);
-    let (mut bus, virt) =
-        virtual_bus::open(&rig, a.bus.port.as_deref(), baud).map_err(Failure::open)?;
-    let where_ = match &virt {
-        Some(_) => format!("{} (virtual servo bus)", bus.path().display()),
-        None => bus.path().display().to_string(),
-    };
+    let mut buses =
+        OpenBuses::open(&rig, a.bus.port.as_deref(), a.bus.baud).map_err(Failure::open)?;
     out(&format!(
-        "armature: playing clip '{clip_name}' of rig '{}' on {} servos at {} Hz via {where_}\n",
+        "armature: playing clip '{clip_name}' of rig '{}' on {} servos at {} Hz via {}\n",
         rig.name,
         rig.servo_map.len(),
-        cli::number(rate)
+        cli::number(rate),
+        buses.describe()
     ))?;
-    let present = stream::check_servos(&mut bus, &rig).map_err(Failure::run)?;
-    let delays = stream::return_delays_us(&mut bus, &rig).map_err(Failure::run)?;
-    let read = bus.present_read(&rig.servo_ids());
-    stream::check_wire(rig.servo_map.len(), baud, rate, a.read_every, read, &delays)
+    let present = buses.check_servos(&rig).map_err(Failure::run)?;
+    let delays = buses.return_delays_us().map_err(Failure::run)?;
+    buses
+        .check_wire(rate, a.read_every, &delays)
         .map_err(Failure::input)?;
     let outside = stream::outside_limits(&rig, &present).map_err(Failure::run)?;
     if a.refuse_outside_limits && !outside.is_empty() {
@@ -251,13 +273,13 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
         ));
         return Ok(signal.exit_code());
     }
-    let mut armed = Armed {
-        bus: &mut bus,
+    let mut armed = ArmedBuses {
+        buses: &mut buses,
         rig: &rig,
         on_exit: a.on_exit,
         done: false,
     };
-    if let Err(e) = stream::enable_torque(armed.bus(), &rig, &present) {
+    if let Err(e) = armed.buses.enable_torque(&present) {
         let report = armed.apply();
         note(&report.text);
         return Err(Failure::run(e));
@@ -275,10 +297,9 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
         read_every: a.read_every,
         max_missed_reads: a.max_missed_reads,
     };
-    let before = armed.bus.counters();
+    let before = armed.buses.counters();
     let bar = progress::bar(frames);
-    let summary = stream::stream(
-        armed.bus(),
+    let summary = armed.buses.stream(
         &rig,
         &opts,
         &present,
@@ -293,7 +314,7 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
     // stream() has applied the policy, whatever stopped it.
     armed.done = true;
     bar.finish_and_clear();
-    let after = armed.bus.counters();
+    let after = armed.buses.counters();
     let wire = progress::WireBytes {
         written: after.bytes_written - before.bytes_written,
         sync_write: after.sync_write_bytes - before.sync_write_bytes,
@@ -303,8 +324,7 @@ fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
         "{}\n",
         progress::summary_text(&summary, rig.servo_map.len(), wire)
     ));
-    drop(bus);
-    drop(virt);
+    drop(buses);
     let policy_failed = !summary.exit_policy.reached_all;
     match summary.reason {
         StopReason::Finished => {

@@ -19,6 +19,12 @@
 //! A closed loop (a read every frame) sends each frame's goals and its read together
 //! ([`ServoBus::write_goals_and_request`]); the read is a Fast Sync Read where the bus says
 //! the servos take it, and [`check_wire`] counts its bytes and its one return delay.
+//!
+//! A rig whose servos are spread over several buses streams with [`stream_buses`]: one
+//! loop sends frame k to every bus at deadline k, then collects every bus's replies, so
+//! the buses' frames stay on the same deadlines and their wires work in parallel (nothing
+//! here waits on one bus while another has something to send). A fault on any bus ends the
+//! stream on all of them, and the exit policy runs on every bus.
 
 use crate::bus::BusError;
 use crate::clock::Clock;
@@ -244,9 +250,22 @@ pub struct Summary {
 /// position mode. Returns the present positions (map order). Changes nothing on the
 /// servos.
 pub fn check_servos(bus: &mut Bus<'_>, rig: &Rig) -> Result<Vec<Ticks>, StreamError> {
+    let all: Vec<usize> = (0..rig.servo_map.len()).collect();
+    check_servos_in(bus, rig, &all)
+}
+
+/// [`check_servos`] for the rig's servos at map indices `servos` (those on this bus);
+/// the present positions are in the order of `servos`.
+pub fn check_servos_in(
+    bus: &mut Bus<'_>,
+    rig: &Rig,
+    servos: &[usize],
+) -> Result<Vec<Ticks>, StreamError> {
+    let all: Vec<_> = rig.servos().collect();
+    let chosen: Vec<_> = servos.iter().filter_map(|&i| all.get(i).copied()).collect();
     let mut missing = Vec::new();
     let mut found = Vec::new();
-    for s in rig.servos() {
+    for s in &chosen {
         match bus.ping(s.id()) {
             Ok(p) => found.push((s, p)),
             Err(BusError::Timeout { .. }) => missing.push(s.id()),
@@ -265,14 +284,14 @@ pub fn check_servos(bus: &mut Bus<'_>, rig: &Rig) -> Result<Vec<Ticks>, StreamEr
             });
         }
     }
-    for s in rig.servos() {
+    for s in &chosen {
         let mode = bus.operating_mode(s.id())?;
         if mode != POSITION_MODE {
             return Err(StreamError::WrongMode { id: s.id(), mode });
         }
     }
-    let mut present = Vec::with_capacity(rig.servo_map.len());
-    for s in rig.servos() {
+    let mut present = Vec::with_capacity(chosen.len());
+    for s in &chosen {
         present.push(bus.present_position(s.id())?);
     }
     Ok(present)
@@ -309,9 +328,17 @@ pub fn outside_limits(rig: &Rig, present: &[Ticks]) -> Result<Vec<String>, Strea
 /// servo by servo, so that enabling torque moves nothing. On a failure, the servos already
 /// enabled are listed in the error's context by the caller's exit policy.
 pub fn enable_torque(bus: &mut Bus<'_>, rig: &Rig, present: &[Ticks]) -> Result<(), StreamError> {
-    let ids = rig.servo_ids();
-    bus.write_goals(&ids, present)?;
-    for id in ids {
+    enable_torque_of(bus, &rig.servo_ids(), present)
+}
+
+/// [`enable_torque`] for the servos `ids` (those on this bus), `present[i]` for `ids[i]`.
+pub fn enable_torque_of(
+    bus: &mut Bus<'_>,
+    ids: &[ServoId],
+    present: &[Ticks],
+) -> Result<(), StreamError> {
+    bus.write_goals(ids, present)?;
+    for &id in ids {
         bus.set_torque(id, true)?;
     }
     Ok(())
@@ -320,8 +347,13 @@ pub fn enable_torque(bus: &mut Bus<'_>, rig: &Rig, present: &[Ticks]) -> Result<
 /// Each servo's Return Delay Time (address 9, in units of 2 µs), in microseconds, map
 /// order: how long it waits before it answers.
 pub fn return_delays_us(bus: &mut Bus<'_>, rig: &Rig) -> Result<Vec<u32>, StreamError> {
-    let mut out = Vec::with_capacity(rig.servo_map.len());
-    for id in rig.servo_ids() {
+    return_delays_us_of(bus, &rig.servo_ids())
+}
+
+/// [`return_delays_us`] for the servos `ids`, in their order.
+pub fn return_delays_us_of(bus: &mut Bus<'_>, ids: &[ServoId]) -> Result<Vec<u32>, StreamError> {
+    let mut out = Vec::with_capacity(ids.len());
+    for &id in ids {
         let mut b = [0u8; 1];
         bus.read(
             id,
@@ -425,6 +457,15 @@ pub struct ExitPolicyReport {
 
 /// Applies the exit policy on every servo that still answers; says what it did.
 pub fn apply_exit_policy(bus: &mut Bus<'_>, rig: &Rig, on_exit: OnExit) -> ExitPolicyReport {
+    apply_exit_policy_to(bus, &rig.servo_ids(), on_exit)
+}
+
+/// [`apply_exit_policy`] on the servos `ids` (those on this bus).
+pub fn apply_exit_policy_to(
+    bus: &mut Bus<'_>,
+    ids: &[ServoId],
+    on_exit: OnExit,
+) -> ExitPolicyReport {
     match on_exit {
         OnExit::Hold => ExitPolicyReport {
             text: "torque held (servos keep the last goal)".to_string(),
@@ -434,7 +475,7 @@ pub fn apply_exit_policy(bus: &mut Bus<'_>, rig: &Rig, on_exit: OnExit) -> ExitP
             // Releasing is what keeps a faulty arm from fighting on, so a servo that did not
             // acknowledge is tried again (each try already retries with a quiet time), while
             // the bus may still be clearing after the fault.
-            let mut pending = rig.servo_ids();
+            let mut pending = ids.to_vec();
             let mut failed: Vec<String> = Vec::new();
             for _ in 0..EXIT_POLICY_PASSES {
                 failed.clear();
@@ -465,6 +506,37 @@ pub fn apply_exit_policy(bus: &mut Bus<'_>, rig: &Rig, on_exit: OnExit) -> ExitP
             }
         }
     }
+}
+
+/// [`apply_exit_policy`] on every bus, each for its servos (`split[b]`: map indices of
+/// bus `b`'s), every bus tried whatever the others did; one report for all.
+pub fn apply_exit_policy_on(
+    buses: &mut [&mut Bus<'_>],
+    split: &[Vec<usize>],
+    rig: &Rig,
+    on_exit: OnExit,
+) -> ExitPolicyReport {
+    let ids = rig.servo_ids();
+    let reports: Vec<ExitPolicyReport> = buses
+        .iter_mut()
+        .zip(split)
+        .map(|(bus, servos)| {
+            let on_bus: Vec<ServoId> = servos.iter().filter_map(|&i| ids.get(i).copied()).collect();
+            apply_exit_policy_to(&mut **bus, &on_bus, on_exit)
+        })
+        .collect();
+    let reached_all = reports.iter().all(|r| r.reached_all);
+    let text = match reports.as_slice() {
+        [] => String::new(),
+        [first, rest @ ..] if rest.iter().all(|r| r.text == first.text) => first.text.clone(),
+        all => all
+            .iter()
+            .enumerate()
+            .map(|(b, r)| format!("bus {}: {}", b + 1, r.text))
+            .collect::<Vec<_>>()
+            .join("; "),
+    };
+    ExitPolicyReport { text, reached_all }
 }
 
 /// How many times the exit policy goes over the servos that did not acknowledge.
@@ -517,6 +589,36 @@ pub fn stream(
     log: Option<&mut CsvLog>,
     on_frame: &mut dyn FnMut(&FrameReport) -> std::io::Result<()>,
 ) -> Summary {
+    let all: Vec<usize> = (0..rig.servo_map.len()).collect();
+    stream_buses(
+        &mut [bus],
+        &[all],
+        rig,
+        opts,
+        present,
+        stop,
+        clock,
+        log,
+        on_frame,
+    )
+}
+
+/// [`stream`] over several buses: `buses[b]` drives the servos at map indices `split[b]`
+/// (every servo on exactly one bus; `present` in map order). Frame k goes to every bus at
+/// deadline k; a fault on any bus ends the stream on all, and the exit policy runs on
+/// every bus before this returns.
+#[allow(clippy::too_many_arguments)]
+pub fn stream_buses(
+    buses: &mut [&mut Bus<'_>],
+    split: &[Vec<usize>],
+    rig: &Rig,
+    opts: &PlayOptions,
+    present: &[Ticks],
+    stop: &Stop,
+    clock: &dyn Clock,
+    log: Option<&mut CsvLog>,
+    on_frame: &mut dyn FnMut(&FrameReport) -> std::io::Result<()>,
+) -> Summary {
     let mut summary = Summary {
         reason: StopReason::Finished,
         frames_sent: 0,
@@ -538,7 +640,8 @@ pub fn stream(
         },
     };
     let result = run_frames(
-        bus,
+        buses,
+        split,
         rig,
         opts,
         present,
@@ -552,11 +655,11 @@ pub fn stream(
         Ok(Some(signal)) => StopReason::Signal(signal),
         Err(e) => StopReason::Fault(e),
     };
-    summary.exit_policy = apply_exit_policy(bus, rig, opts.on_exit);
+    summary.exit_policy = apply_exit_policy_on(buses, split, rig, opts.on_exit);
     summary
 }
 
-/// The Sync Read in flight: its readings and the frame it belongs to.
+/// The Sync Read in flight: its readings and the frame it belongs to (map order).
 struct Feedback {
     ids: Vec<ServoId>,
     readings: Vec<Reading>,
@@ -564,18 +667,21 @@ struct Feedback {
     missed_in_a_row: Vec<u32>,
 }
 
+/// What a read's readings say beyond the positions: a servo that reported a hardware error.
+struct Alert {
+    /// The servo's map index.
+    servo: usize,
+    field: armature_core::dynamixel::ErrorField,
+}
+
 impl Feedback {
     fn id(&self, i: usize) -> ServoId {
         self.ids.get(i).copied().unwrap_or(ServoId::BROADCAST)
     }
 
-    /// Accounts for a read whose readings are all in: tracking error, misses in a row.
-    fn settle(
-        &mut self,
-        bus: &mut Bus<'_>,
-        max: u32,
-        summary: &mut Summary,
-    ) -> Result<(), StreamError> {
+    /// Accounts for a read whose readings are all in: tracking error, misses in a row. A
+    /// hardware error comes back as an [`Alert`] for the caller, who knows the servo's bus.
+    fn settle(&mut self, max: u32, summary: &mut Summary) -> Result<Option<Alert>, StreamError> {
         let mut err: Option<u32> = None;
         let mut failing = Vec::new();
         for (i, (r, goal)) in self.readings.iter().zip(&self.goals).enumerate() {
@@ -589,14 +695,7 @@ impl Feedback {
                 }
                 Reading::Missed(ReadFault::Status(field)) if field.alert() => {
                     // A hardware error shuts the servo down: say which one and stop now.
-                    let id = self.id(i);
-                    let hardware = bus.hardware_error(id).ok();
-                    return Err(StreamError::Bus(BusError::Status {
-                        id,
-                        error: field.error(),
-                        alert: true,
-                        hardware,
-                    }));
+                    return Ok(Some(Alert { servo: i, field }));
                 }
                 Reading::Missed(fault) => {
                     *count = count.saturating_add(1);
@@ -618,13 +717,52 @@ impl Feedback {
                 reads: max,
             });
         }
-        Ok(())
+        Ok(None)
+    }
+}
+
+/// One bus's share of each frame: its servos (map indices and IDs), their goals and their
+/// readings, gathered from and scattered back to the rig's map order.
+struct Lane {
+    servos: Vec<usize>,
+    ids: Vec<ServoId>,
+    goals: Vec<Ticks>,
+    readings: Vec<Reading>,
+}
+
+impl Lane {
+    fn new(servos: &[usize], ids: &[ServoId]) -> Lane {
+        let servos: Vec<usize> = servos.iter().copied().filter(|&i| i < ids.len()).collect();
+        Lane {
+            ids: servos.iter().filter_map(|&i| ids.get(i).copied()).collect(),
+            goals: Vec::with_capacity(servos.len()),
+            readings: vec![Reading::Pending; servos.len()],
+            servos,
+        }
+    }
+
+    fn gather(&mut self, goals: &[Ticks]) {
+        self.goals.clear();
+        self.goals.extend(
+            self.servos
+                .iter()
+                .map(|&i| goals.get(i).copied().unwrap_or_default()),
+        );
+    }
+
+    fn scatter(&self, readings: &mut [Reading]) {
+        for (&i, r) in self.servos.iter().zip(&self.readings) {
+            if let Some(slot) = readings.get_mut(i) {
+                *slot = *r;
+            }
+        }
     }
 }
 
 #[allow(clippy::too_many_arguments)]
 fn run_frames(
-    bus: &mut Bus<'_>,
+    buses: &mut [&mut Bus<'_>],
+    split: &[Vec<usize>],
     rig: &Rig,
     opts: &PlayOptions,
     present: &[Ticks],
@@ -646,6 +784,7 @@ fn run_frames(
         .transpose()
         .map_err(PlaybackError::from)?;
     let ids = rig.servo_ids();
+    let mut lanes: Vec<Lane> = split.iter().map(|s| Lane::new(s, &ids)).collect();
     let rate = opts.rate_hz;
     let period_s = (1.0 / rate) as f32;
     let period = Duration::from_secs_f64(1.0 / rate);
@@ -682,15 +821,15 @@ fn run_frames(
             summary.late_frames += 1;
         }
         let read_now = opts.read_every > 0 && summary.frames_sent % u64::from(opts.read_every) == 0;
-        if read_now {
-            // Goals and read together: one write on a host, nothing in between on the wire.
-            bus.write_goals_and_request(&ids, player.goals())?;
-            feedback
-                .readings
-                .iter_mut()
-                .for_each(|r| *r = Reading::Pending);
-        } else {
-            bus.write_goals(&ids, player.goals())?;
+        // Every bus gets its frame before any bus is waited on: the wires run in parallel.
+        for (lane, bus) in lanes.iter_mut().zip(buses.iter_mut()) {
+            lane.gather(player.goals());
+            if read_now {
+                bus.write_goals_and_request(&lane.ids, &lane.goals)?;
+                lane.readings.iter_mut().for_each(|r| *r = Reading::Pending);
+            } else {
+                bus.write_goals(&lane.ids, &lane.goals)?;
+            }
         }
         summary.frames_sent += 1;
         summary.goals = player.stage().counts();
@@ -700,7 +839,6 @@ fn run_frames(
         summary.last_goals.clear();
         summary.last_goals.extend_from_slice(player.goals());
         let time_s = k as f64 / rate;
-
         if read_now {
             summary.reads += 1;
             feedback.goals.clear();
@@ -722,19 +860,24 @@ fn run_frames(
 
         // Collect replies until just before the next deadline (for the reply timeout after
         // the last frame, and when free running), then close the read: on a half-duplex bus
-        // a reply still coming would meet the next Sync Write.
+        // a reply still coming would meet the next Sync Write. Every bus is given until the
+        // same instant; while one is waited on, the others' replies wait in their ports.
         let mut logged_present = false;
         if read_now {
-            let wait = if last {
-                Duration::from_millis(100)
+            let until = if last {
+                clock.now() + Duration::from_millis(100)
             } else {
                 deadline(start, next, rate)
-                    .saturating_duration_since(clock.now())
-                    .saturating_sub(guard)
+                    .checked_sub(guard)
+                    .unwrap_or(start)
             };
-            let micros = Micros(u32::try_from(wait.as_micros()).unwrap_or(u32::MAX));
-            if !bus.poll_present(&mut feedback.readings, micros)? {
-                bus.close_present(&mut feedback.readings)?;
+            for (lane, bus) in lanes.iter_mut().zip(buses.iter_mut()) {
+                let wait = until.saturating_duration_since(clock.now());
+                let micros = Micros(u32::try_from(wait.as_micros()).unwrap_or(u32::MAX));
+                if !bus.poll_present(&mut lane.readings, micros)? {
+                    bus.close_present(&mut lane.readings)?;
+                }
+                lane.scatter(&mut feedback.readings);
             }
             if let Some(log) = log.as_deref_mut() {
                 let present: Option<Vec<Ticks>> =
@@ -742,7 +885,20 @@ fn run_frames(
                 log.row(k, time_s, player.goals(), present.as_deref())?;
                 logged_present = true;
             }
-            feedback.settle(bus, max_missed, summary)?;
+            if let Some(alert) = feedback.settle(max_missed, summary)? {
+                let id = feedback.id(alert.servo);
+                let bus = lanes
+                    .iter()
+                    .position(|l| l.servos.contains(&alert.servo))
+                    .and_then(|b| buses.get_mut(b));
+                let hardware = bus.and_then(|bus| bus.hardware_error(id).ok());
+                return Err(StreamError::Bus(BusError::Status {
+                    id,
+                    error: alert.field.error(),
+                    alert: true,
+                    hardware,
+                }));
+            }
         }
         if !logged_present {
             if let Some(log) = log.as_deref_mut() {

@@ -16,13 +16,25 @@ pub enum OpenError {
     /// The port did not open.
     #[error(transparent)]
     Bus(#[from] BusError),
+    /// The rig's buses and the command line disagree.
+    #[error("{0}")]
+    Buses(String),
 }
 
 /// A virtual bus with exactly the servos (IDs and models) `rig` names, at `baud`.
 pub fn config_for(rig: &Rig, baud: u32) -> BusConfig {
+    let all: Vec<usize> = (0..rig.servo_map.len()).collect();
+    config_of(rig, &all, baud)
+}
+
+/// A virtual bus with the rig's servos at map indices `servos` (one of its buses), at
+/// `baud`.
+pub fn config_of(rig: &Rig, servos: &[usize], baud: u32) -> BusConfig {
+    let all: Vec<_> = rig.servos().collect();
     BusConfig {
-        servos: rig
-            .servos()
+        servos: servos
+            .iter()
+            .filter_map(|&i| all.get(i))
             .map(|s| ServoConfig {
                 id: s.id(),
                 model: s.model,
