@@ -54,7 +54,8 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub seed: u64,
 
-    /// Delay responses by Return Delay Time plus their wire time at --baud.
+    /// Delay responses by the instruction's wire time, the Return Delay Time and their own
+    /// wire time at --baud.
     #[arg(long)]
     pub wire_timing: bool,
 }

@@ -171,7 +171,8 @@ fn stuffed_data_round_trips() {
 
 #[test]
 fn wire_timing_delays_responses() {
-    // A ping reply is 14 bytes: 2.43 ms at 57600 bps, plus 500 us of return delay.
+    // A ping is 10 bytes and its reply 14: 4.17 ms at 57600 bps, plus 500 us of return
+    // delay (the bounds below are the reply's alone, which holds either way).
     let fast = bus(&[1], &XM430_W350);
     let slow = start(
         BusConfig::new(&[1], &XM430_W350)

@@ -24,7 +24,8 @@ pub struct BusConfig {
     pub servos: Vec<ServoConfig>,
     /// The bus's baud rate; every servo's Baud Rate (8) is set to match at power-on.
     pub baud: u32,
-    /// Delay each response by its Return Delay Time plus its wire time at `baud`.
+    /// Delay each response by its instruction's wire time, its Return Delay Time and its
+    /// own wire time at `baud`, as on a real half-duplex line.
     pub wire_timing: bool,
     /// Faults to inject.
     pub faults: Vec<Fault>,

@@ -22,6 +22,9 @@ use crate::servo::dispatch::{self, Reply, Sink};
 
 /// The receive buffer: the longest instruction frame the servos take.
 const RX_CAPACITY: usize = 4096;
+/// Bytes of an instruction frame besides its parameters: header (4), ID, length (2),
+/// instruction and CRC (2). Stuffing is left out: goals and IDs in range never need it.
+const INSTRUCTION_OVERHEAD: usize = 10;
 /// The longest the bus thread blocks before looking at its stop flag.
 const POLL: Duration = Duration::from_millis(10);
 /// Unread bytes in the pty above which nobody is reading: they are thrown away, as a UART
@@ -192,7 +195,10 @@ impl Server {
                 Some(Err(e)) => Err(e),
             };
             match item {
-                Ok((id, code, body)) => self.frame(id, code, &body),
+                Ok((id, code, body)) => {
+                    self.line_busy(INSTRUCTION_OVERHEAD + body.len());
+                    self.frame(id, code, &body)
+                }
                 Err(FrameError::BadCrc { .. }) => {
                     // The receiver has skipped the bad frame's first byte.
                     let start = self
@@ -213,6 +219,18 @@ impl Server {
         let keep = self.rx.buffered().min(self.mirror.len());
         let drop = self.mirror.len() - keep;
         self.mirror.drain(..drop);
+    }
+
+    /// With wire timing, an instruction of `bytes` bytes has just come in: on a real bus it
+    /// took its time at the baud rate to arrive, and no servo answers before its last byte.
+    /// A pty hands it over at once, so the line is taken to be busy with it from now (which
+    /// adds the pty's own latency on top, never less than the wire's time).
+    fn line_busy(&mut self, bytes: usize) {
+        if self.wire_timing {
+            let bits = bytes as u64 * 10;
+            let wire = Duration::from_nanos(bits * 1_000_000_000 / u64::from(self.baud.max(1)));
+            self.cursor = self.cursor.max(Instant::now()) + wire;
+        }
     }
 
     fn bad_crc(&mut self, id: u8, code: u8) {
