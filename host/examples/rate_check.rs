@@ -208,12 +208,18 @@ fn main() -> anyhow::Result<()> {
         "streaming was interrupted"
     );
     ensure!(s.send_times_s.len() >= 2, "too few frames for a period");
-    // The simulator heard every Sync Read: one per read frame, as streaming never retries.
+    // The simulator heard every read (a Fast Sync Read where the servos take it, as the virtual
+    // ones do): one per read frame, as streaming never retries.
     let sim = sim.context("no virtual bus")?;
     let reads_sent = sim
         .log()
         .iter()
-        .filter(|e| e.instruction == Instruction::SyncRead)
+        .filter(|e| {
+            matches!(
+                e.instruction,
+                Instruction::SyncRead | Instruction::FastSyncRead
+            )
+        })
         .count() as u64;
     let reads_needed = if args.read_every > 0 {
         s.frames_sent.div_ceil(u64::from(args.read_every))
@@ -289,8 +295,8 @@ fn main() -> anyhow::Result<()> {
         format!("{}, {:.1} ms", f.gaps_elsewhere.0, f.gaps_elsewhere.1)
     });
     println!(
-        "| Sync Reads the servos received / read frames (the excess are retries after a \
-         timeout) | {reads_sent} / {reads_needed} | — |"
+        "| reads (Sync or Fast Sync Read) the servos received / read frames (the excess are \
+         retries after a timeout) | {reads_sent} / {reads_needed} | — |"
     );
     Ok(())
 }
