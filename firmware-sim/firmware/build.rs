@@ -1,6 +1,6 @@
 //! Build script: puts `memory.x` where cortex-m-rt's `link.x` looks for it (the linker
-//! search path, via OUT_DIR), and makes cargo rebuild when it, the tick count or the
-//! interpolation mode changes.
+//! search path, via OUT_DIR), and makes cargo rebuild when it, the tick count, the
+//! interpolation mode or the reach switch changes.
 
 use std::{env, fs, path::PathBuf};
 
@@ -13,4 +13,5 @@ fn main() {
     // main.rs reads it with option_env!; rustc tracks that too, this makes it explicit.
     println!("cargo:rerun-if-env-changed=ARMATURE_FW_TICKS");
     println!("cargo:rerun-if-env-changed=ARMATURE_FW_INTERP");
+    println!("cargo:rerun-if-env-changed=ARMATURE_FW_REACH");
 }

@@ -184,6 +184,60 @@ pub fn parse_ids(s: &str) -> Result<Vec<ServoId>, ArgError> {
     Ok(out)
 }
 
+/// Largest target coordinate `reach --to` takes, metres: far beyond any servo rig.
+pub const MAX_TARGET_M: f64 = 1000.0;
+
+/// `reach --to`: three finite numbers `X,Y,Z`, each within ±[`MAX_TARGET_M`].
+pub fn parse_point(text: &str) -> Result<[f64; 3], ArgError> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [x, y, z] = parts.as_slice() else {
+        return Err(bad(format!(
+            "--to {text}: give three numbers X,Y,Z (metres, object space), e.g. 0.2,0,0.1"
+        )));
+    };
+    let mut out = [0.0; 3];
+    for (o, p) in out.iter_mut().zip([x, y, z]) {
+        let v: f64 = p
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .ok_or_else(|| bad(format!("--to {text}: '{p}' is not a finite number")))?;
+        if v.abs() > MAX_TARGET_M {
+            return Err(bad(format!(
+                "--to {text}: {} m is out of range: give coordinates within ±{} m",
+                number(v),
+                number(MAX_TARGET_M)
+            )));
+        }
+        *o = v;
+    }
+    Ok(out)
+}
+
+/// `reach --pitch`: finite, within ±90 degrees.
+pub fn check_pitch(p: f64) -> Result<f64, ArgError> {
+    if p.is_finite() && p.abs() <= 90.0 {
+        Ok(p)
+    } else {
+        Err(bad(format!(
+            "--pitch {} deg is out of range: give -90 (pointing up) to 90 (pointing down)",
+            number(p)
+        )))
+    }
+}
+
+/// `reach --tolerance`: finite, from a micrometre to a metre.
+pub fn check_tolerance(t: f64) -> Result<f64, ArgError> {
+    if t.is_finite() && (1e-6..=1.0).contains(&t) {
+        Ok(t)
+    } else {
+        Err(bad(format!(
+            "--tolerance {} m is out of range: give 0.000001 to 1 metre",
+            number(t)
+        )))
+    }
+}
+
 /// What `render` writes, by the output's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PictureFormat {
@@ -266,8 +320,8 @@ that acknowledged, and exits 1 if any did not."
     #[command(
         after_help = "Examples:\n  armature view rigs/humanoid.toml\n  armature view rigs/openmanipulator-x.toml --sim          # stream to virtual servos\n  armature view rigs/openmanipulator-x.toml --port /dev/ttyUSB0\n\nThree states are shown: the base pose, a key pose flipped by hand, and a clip \
 controller. The keys are listed on screen. With --port or --sim the edited state's joint \
-angles stream to the servos (joint limits and the rig's max_step_ticks apply); torque is \
-held when the viewer ends. It needs a terminal: standard input and output must not be \
+angles stream to the servos (joint limits and the rig's max_step_ticks apply), and c puts \
+where the arm stands into the manual state; torque is held when the viewer ends. It needs a terminal: standard input and output must not be \
 redirected."
     )]
     View(ViewArgs),
@@ -282,11 +336,47 @@ redirected."
         after_help = "Example:\n  armature import urdf arm.urdf --out arm.toml --servo joint1=1:XL430-W250\n\nSee `armature import urdf --help`."
     )]
     Import(ImportCommand),
+    /// Solve the joint angles that put an end effector on a point, and print that pose.
+    #[command(
+        after_help = "Examples:\n  armature reach rigs/openmanipulator-x.toml --effector gripper --to 0.2,0,0.1\n  armature reach rigs/openmanipulator-x.toml --effector gripper --to 0.25,0.05,0.05 --pitch 45 --json\n  armature reach rigs/openmanipulator-x.toml --effector gripper --to 0.2,0,0.1 --port /dev/ttyUSB0\n\nThe target is in object space (the rig's root frame), metres; --pitch is the \
+angle of the effector's last link below the horizontal (0 level, 90 pointing down). The \
+chain runs from --root (default: the top of the effector's branch) to the effector; on a \
+rig with servos only servo channels move, within the servo limits. The solved pose prints \
+as `armature pose` prints one (--json: the same object, with a \"reach\" member). Exit 1, \
+with the distance, when the target is not reached within --tolerance; nothing is moved \
+then. With --port the arm moves there through play's streaming and safety rules: servos \
+checked, goals set to where they stand before torque, then a two-keyframe clip from where \
+they stand to the solved pose, played once (max_step_ticks and the limits apply), and \
+--on-exit at the end."
+    )]
+    Reach(ReachArgs),
     /// Serve virtual Dynamixel servos on a pseudo-terminal (same options as armature-sim).
     #[command(
         after_help = "Example:\n  armature sim --ids 11,12,13,14,15 --model XM430-W350\n  # then, in another terminal, with the printed path:\n  armature scan --port /dev/pts/4"
     )]
     Sim(armature_sim::SimArgs),
+    /// Key poses from the arm itself: move it by hand, Enter keeps each pose.
+    #[command(
+        after_help = "Examples:\n  armature teach rigs/openmanipulator-x.toml --port /dev/ttyUSB0 --out taught.toml\n  armature teach rigs/openmanipulator-x.toml --port /dev/ttyUSB0 --servos 12,13,14 --out arm.toml --clip wave --duration 0.5\n  printf 'up\\ndown\\n' | armature teach rigs/openmanipulator-x.toml --port /dev/ttyUSB0 --out two.toml\n\nEvery servo is pinged and its model and mode checked before any torque changes. The \
+chosen servos go limp (torque off), the others hold where they stand. Each line of input \
+keeps the pose the arm is in as a key pose named by the line (an empty line: pose_N); q or \
+the end of input finishes. --out gets the rig with the key poses appended and a clip through \
+them; its comments and layout are kept, and it is written whole or not at all (an existing \
+file only with --force). On exit, also after a fault or a signal, --on-exit hold sets every \
+goal to where the servo stands and turns torque on, so the arm neither falls nor jumps; \
+release leaves it limp."
+    )]
+    Teach(crate::teach::TeachArgs),
+    /// A clip from a demonstration: sample the arm moved by hand, keep the keyframes needed.
+    #[command(
+        after_help = "Examples:\n  armature record rigs/openmanipulator-x.toml --port /dev/ttyUSB0 --out rec.toml --duration 5\n  armature record rigs/openmanipulator-x.toml --port /dev/ttyUSB0 --out rec.toml --rate 100 --tolerance 1 --samples rec.csv\n\nThe arm goes limp and every servo's present position is read with one Sync Read at \
+--rate, for --duration seconds (without it, until Enter or the end of input; Ctrl-C keeps \
+what was recorded). Keyframe reduction keeps the samples that lerp playback needs to stay \
+within --tolerance degrees of every sample; each keyframe lasts until the next one's sample \
+time. It prints the samples, the keyframes kept and the worst error. A recording with no \
+motion beyond the tolerance is written as its single pose. --on-exit as for teach."
+    )]
+    Record(crate::record::RecordArgs),
 }
 
 /// Where the servos are.
@@ -425,6 +515,52 @@ pub struct PoseArgs {
     /// Print one JSON object instead of tables.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `armature reach`.
+#[derive(Args)]
+pub struct ReachArgs {
+    /// The rig file (TOML).
+    pub rig: PathBuf,
+    /// The joint to put on the target (the end effector).
+    #[arg(long, value_name = "JOINT")]
+    pub effector: String,
+    /// The target in object space, metres: X,Y,Z.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub to: String,
+    /// The effector's last link's pitch, degrees below the horizontal (-90 to 90).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    pub pitch: Option<f64>,
+    /// Solve from this key pose, by name or index (default: the base pose; with --port,
+    /// where the servos stand).
+    #[arg(long, value_name = "KEY")]
+    pub from: Option<String>,
+    /// Solve from these channel values (as `pose --angles`), on top of --from.
+    #[arg(long, value_name = "JOINT=VALUE,...", allow_hyphen_values = true)]
+    pub angles: Vec<String>,
+    /// The chain's first joint (default: the top of the effector's branch).
+    #[arg(long, value_name = "JOINT")]
+    pub root: Option<String>,
+    /// Distance within which the target counts as reached, metres.
+    #[arg(
+        long,
+        default_value_t = 0.001,
+        value_name = "M",
+        allow_negative_numbers = true
+    )]
+    pub tolerance: f64,
+    /// Print one JSON object instead of tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Move the arm to the solved pose: the servo bus on this serial port.
+    #[arg(long, value_name = "PATH")]
+    pub port: Option<PathBuf>,
+    /// Bus rate in bits per second (default: the rig's).
+    #[arg(long, value_name = "BPS", allow_negative_numbers = true, value_parser = baud_arg)]
+    pub baud: Option<u32>,
+    /// What torque does when the move ends (also after a fault or a signal).
+    #[arg(long, value_enum, default_value = "hold")]
+    pub on_exit: OnExit,
 }
 
 /// `armature view`.

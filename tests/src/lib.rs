@@ -3,7 +3,8 @@
 //! playback ([`reference`]: a rig file's numbers in plain `f64`, read with `toml` alone, not
 //! through the host or core), the checks of received goals against it ([`compare`]), and
 //! one for URDF forward kinematics ([`urdf`]: the URDF spec's chain in `f64`, read with
-//! `roxmltree` alone, not through the host's importer). It
+//! `roxmltree` alone, not through the host's importer), and the forward kinematics of a rig
+//! file in `f64` ([`fk`]: where a pose puts each joint). It
 //! depends on neither the host nor core, so the host's and the firmware simulator's tests
 //! can use it without a second copy of either. Tests that spawn the `armature` binary live
 //! in `host/tests`, where Cargo builds the binary for them; the firmware-in-QEMU tests live
@@ -12,5 +13,6 @@
 #![deny(missing_docs)]
 
 pub mod compare;
+pub mod fk;
 pub mod reference;
 pub mod urdf;
