@@ -203,3 +203,34 @@ fn wire_timing_delays_responses() {
     c.ping(1).unwrap();
     assert!(t.elapsed() >= Duration::from_micros(2400));
 }
+
+#[test]
+fn an_instruction_over_a_pending_reply_counts_as_a_collision() {
+    // Two pings in one write at 57600 bps: the first's reply is due milliseconds after the
+    // second arrives (at once), so the second meets it on the line. A client that waits for
+    // each reply before its next instruction never collides.
+    let slow = start(
+        BusConfig::new(&[1], &XM430_W350)
+            .unwrap()
+            .with_baud(57_600)
+            .with_wire_timing(true),
+    );
+    let mut c = dynamixel2::Bus::open(slow.path(), 57_600).unwrap();
+    for _ in 0..3 {
+        c.ping(1).unwrap();
+    }
+    assert_eq!(slow.collisions(), 0);
+    let mut two = ping_frame(1);
+    two.extend(ping_frame(1));
+    raw(&c, &two);
+    assert_eq!(c.read_status_response(3).unwrap().packet_id(), 1);
+    assert_eq!(c.read_status_response(3).unwrap().packet_id(), 1);
+    assert_eq!(slow.collisions(), 1);
+    // Without wire timing nothing is on the line between frames.
+    let quick = bus(&[1], &XM430_W350);
+    let mut q = open(&quick);
+    raw(&q, &two);
+    assert_eq!(q.read_status_response(3).unwrap().packet_id(), 1);
+    assert_eq!(q.read_status_response(3).unwrap().packet_id(), 1);
+    assert_eq!(quick.collisions(), 0);
+}

@@ -127,15 +127,21 @@ struct Trial {
     achieved_hz: f64,
     read: PresentRead,
     servos: usize,
+    /// Instructions the virtual servos received while a reply was still on the line: on a
+    /// real half-duplex bus both would be garbled.
+    collisions: u64,
 }
 
 /// What a run has to show to count as sustained.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Bar {
     /// The issue's bar: no late frame (and, as a dropped frame is a late one skipped, none
-    /// dropped).
+    /// dropped), read for a half-duplex wire: no frame sent over a reply still on the line
+    /// either, as a real bus would garble both (the virtual one counts them instead). A loop
+    /// that does not wait for its replies is never late, and reads nothing.
     OnTime,
-    /// Stricter: on time, and every read's replies in before the next frame.
+    /// Stricter: on time, and every read's replies in before the next frame (a reply lost
+    /// to a slow wake-up on either side counts here even when nothing collided).
     Whole,
 }
 
@@ -143,15 +149,22 @@ impl Trial {
     fn meets(&self, bar: Bar) -> bool {
         let on_time = self.late == 0 && self.dropped == 0 && self.frames > 1;
         match bar {
-            Bar::OnTime => on_time,
-            Bar::Whole => on_time && self.missed == 0,
+            Bar::OnTime => on_time && self.collisions == 0,
+            Bar::Whole => on_time && self.collisions == 0 && self.missed == 0,
         }
     }
 
     fn words(&self) -> String {
         format!(
-            "{:.0} Hz: {} frames, {} late, {} dropped, {} replies missing over {} reads",
-            self.rate_hz, self.frames, self.late, self.dropped, self.missed, self.reads
+            "{:.0} Hz: {} frames, {} late, {} dropped, {} replies missing over {} reads, {} \
+             collisions",
+            self.rate_hz,
+            self.frames,
+            self.late,
+            self.dropped,
+            self.missed,
+            self.reads,
+            self.collisions
         )
     }
 }
@@ -237,6 +250,7 @@ fn trial(case: &Case, rate_hz: f64, seconds: f64) -> anyhow::Result<Trial> {
         achieved_hz: s.achieved_hz,
         read,
         servos: case.rig.servo_ids().len(),
+        collisions: buses.sims().iter().map(VirtualBus::collisions).sum(),
     })
 }
 
@@ -254,6 +268,7 @@ struct Found {
     read: PresentRead,
     on_time: Outcome,
     whole: Outcome,
+    at_80: Trial,
     round_trip_us: Option<(f64, f64, u32)>,
     bare_late: (u64, u64),
 }
@@ -332,6 +347,16 @@ fn search(case: &Case, args: &Args) -> anyhow::Result<Found> {
     };
     let on_time = outcome(Bar::OnTime, &mut probes)?;
     let whole = outcome(Bar::Whole, &mut probes)?;
+    // A full run at 80 % whatever the search found: the goal's own rate, with what went
+    // wrong in it, beside the bare sleep loop at the same period.
+    let at_80 = match runs.iter().find(|(i, _)| (step(*i) - 0.8).abs() < 1e-9) {
+        Some((_, t)) => t.clone(),
+        None => {
+            let t = trial(case, limit_hz * 0.8, args.seconds)?;
+            eprintln!("  {} run 80 %: {}", case.label, t.words());
+            t
+        }
+    };
     let period = Duration::from_secs_f64(1.0 / (0.8 * limit_hz));
     let bare = bare_sleep_loop(args.seconds, period);
     Ok(Found {
@@ -340,6 +365,7 @@ fn search(case: &Case, args: &Args) -> anyhow::Result<Found> {
         read,
         on_time,
         whole,
+        at_80,
         round_trip_us,
         bare_late: bare,
     })
@@ -497,7 +523,7 @@ fn main() -> anyhow::Result<()> {
         }
         println!("Return Delay Time {delay} µs.\n");
         println!(
-            "| case | read | bytes/cycle | wire's limit | highest rate on time for {0} s: of the limit (goal ≥ 80 %) | replies missing in that run | lowest rate that failed on time | highest rate with every read whole for {0} s | round trip p50 / p99 | bare sleep loop at 80 %: late frames | SDK GroupSyncRead: rate, of the limit | SDK fastSyncRead: rate, of the limit |",
+            "| case | read | bytes/cycle | wire's limit | highest rate on time for {0} s: of the limit (goal ≥ 80 %) | replies missing, collisions in that run | lowest rate that failed on time | highest rate with every read whole, no collision, for {0} s | round trip p50 / p99 | {0} s at 80 % of the limit: play, and a bare sleep loop | SDK GroupSyncRead: rate, of the limit | SDK fastSyncRead: rate, of the limit |",
             args.seconds
         );
         println!(
@@ -530,7 +556,7 @@ fn main() -> anyhow::Result<()> {
             "The humanoid's 46 servos on 1, 2 and 4 virtual buses at 4 Mbps (return delay \
              {delay} µs), one loop driving every bus on the same deadlines.\n"
         );
-        println!("| buses | servos per bus | wire's limit (slowest bus) | highest rate on time for {} s | of the limit | against 1 bus | replies missing in that run | lowest rate that failed on time | bare sleep loop at 80 %: late frames |", args.seconds);
+        println!("| buses | servos per bus | wire's limit (slowest bus) | highest rate on time for {0} s | of the limit | against 1 bus | replies missing, collisions in that run | lowest rate that failed on time | {0} s at 80 % of the limit: play, and a bare sleep loop |", args.seconds);
         println!("| ---: | --- | ---: | ---: | ---: | ---: | ---: | --- | ---: |");
         let mut one_bus = None;
         for buses in [1, 2, 4] {
@@ -554,7 +580,7 @@ fn main() -> anyhow::Result<()> {
                 one_bus = rate;
             }
             println!(
-                "| {buses} | {} | {:.0} Hz | {} | {} | {} | {} | {} | {} of {} |",
+                "| {buses} | {} | {:.0} Hz | {} | {} | {} | {} | {} | {} |",
                 per_bus.join(" + "),
                 f.limit_hz,
                 rate.map_or("none".to_string(), |r| format!("{r:.0} Hz")),
@@ -568,8 +594,7 @@ fn main() -> anyhow::Result<()> {
                     .failed_above
                     .as_ref()
                     .map_or("—".to_string(), Trial::words),
-                f.bare_late.0,
-                f.bare_late.1,
+                at_80(&f),
             );
         }
         println!();
@@ -577,13 +602,27 @@ fn main() -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A run's late frames and missing replies, with the bare sleep loop's late frames beside.
+fn at_80(f: &Found) -> String {
+    let t = &f.at_80;
+    format!(
+        "{} late of {}; replies missing {}; bare loop {} late of {}",
+        t.late,
+        t.frames,
+        missing(t),
+        f.bare_late.0,
+        f.bare_late.1
+    )
+}
+
 /// A run's missing replies, as a count and a share of the replies asked for.
 fn missing(t: &Trial) -> String {
     let asked = t.reads.max(1) as f64 * t.servos as f64;
     format!(
-        "{} ({:.2} %)",
+        "{} ({:.2} %), {} collisions",
         t.missed,
-        100.0 * t.missed as f64 / asked.max(1.0)
+        100.0 * t.missed as f64 / asked.max(1.0),
+        t.collisions
     )
 }
 
@@ -591,7 +630,7 @@ fn row(case: &Case, f: &Found, sync_cell: &str, fast_cell: &str) {
     let best = f.on_time.best.as_ref();
     let ratio = best.map(|t| t.rate_hz / f.limit_hz);
     println!(
-        "| {} | {} | {} | {:.0} Hz | {} | {} | {} | {} | {} | {} of {} | {sync_cell} | {fast_cell} |",
+        "| {} | {} | {} | {:.0} Hz | {} | {} | {} | {} | {} | {} | {sync_cell} | {fast_cell} |",
         case.label,
         best.map_or(f.read, |t| t.read).name(),
         f.bytes,
@@ -611,16 +650,18 @@ fn row(case: &Case, f: &Found, sync_cell: &str, fast_cell: &str) {
             .failed_above
             .as_ref()
             .map_or("—".to_string(), Trial::words),
-        f.whole.best.as_ref().map_or("none".to_string(), |t| format!(
-            "{:.0} Hz: {}",
-            t.rate_hz,
-            pct(t.rate_hz / f.limit_hz)
-        )),
+        f.whole
+            .best
+            .as_ref()
+            .map_or("none".to_string(), |t| format!(
+                "{:.0} Hz: {}",
+                t.rate_hz,
+                pct(t.rate_hz / f.limit_hz)
+            )),
         f.round_trip_us
             .map_or("—".to_string(), |(a, b, short)| format!(
                 "{a:.0} / {b:.0} µs ({short} of 2000 short)"
             )),
-        f.bare_late.0,
-        f.bare_late.1,
+        at_80(f),
     );
 }

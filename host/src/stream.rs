@@ -789,8 +789,11 @@ fn run_frames(
     let period_s = (1.0 / rate) as f32;
     let period = Duration::from_secs_f64(1.0 / rate);
     // Replies are collected until this long before the next deadline: room to make the next
-    // frame and wake from the sleep in time.
-    let guard = (period / 10).min(Duration::from_millis(1));
+    // frame (a few µs even for the humanoid) before it is due. Every µs of it is taken from
+    // the replies, which at a rate near the wire's limit arrive just before the deadline, so
+    // it is kept small: a wake-up from the reply wait that comes a little late sends the
+    // frame a little late, far inside the half period that makes a frame late.
+    let guard = (period / 20).min(Duration::from_micros(50));
     let max_missed = opts.max_missed_reads.max(1);
     let mut feedback = Feedback {
         readings: vec![Reading::Pending; ids.len()],

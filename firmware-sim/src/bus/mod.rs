@@ -55,6 +55,11 @@ struct Shared {
     faults: History<FaultEvent>,
     /// The hand's path for each servo (config order), if it has one.
     hands: Vec<Option<HandPath>>,
+    /// With wire timing, instructions that arrived while a reply was still on the line. On
+    /// a half-duplex bus the two would garble each other; here both get through, and a
+    /// client that does not wait for its replies would be answered a frame late without
+    /// knowing it, so this says so.
+    collisions: u64,
 }
 
 impl Shared {
@@ -128,6 +133,7 @@ impl VirtualBus {
             servos,
             log: History::new(),
             faults: History::new(),
+            collisions: 0,
         }));
         let stop = Arc::new(AtomicBool::new(false));
         let mut server = Server {
@@ -191,6 +197,12 @@ impl VirtualBus {
         let now = self.now();
         self.with_servo(id, |s, _| s.item_value(now, address))
             .flatten()
+    }
+
+    /// With wire timing, how many instructions arrived while a reply was still on the line
+    /// (see [`BusConfig::wire_timing`]); 0 without it.
+    pub fn collisions(&self) -> u64 {
+        lock(&self.shared).collisions
     }
 
     /// Every instruction frame received so far, in order (the most recent [`HISTORY`]).

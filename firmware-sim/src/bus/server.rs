@@ -27,6 +27,11 @@ const RX_CAPACITY: usize = 4096;
 const INSTRUCTION_OVERHEAD: usize = 10;
 /// The longest the bus thread blocks before looking at its stop flag.
 const POLL: Duration = Duration::from_millis(10);
+/// With wire timing, a reply due within this long is waited for by polling the pty without
+/// blocking rather than by sleeping: a sleeping thread wakes tens of µs late or more on a
+/// busy machine, and that lateness would be the simulator's, not the wire's. Long enough
+/// to cover a typical wake-up, short enough that the spinning costs little.
+const SPIN: Duration = Duration::from_micros(150);
 /// Unread bytes in the pty above which nobody is reading: they are thrown away, as a UART
 /// overruns, rather than block the bus thread when the buffer fills.
 const STALE_INPUT: u32 = 2048;
@@ -120,7 +125,13 @@ impl Server {
             }
             let mut wait = POLL;
             if let Some(p) = self.out.front() {
-                wait = wait.min(p.due.saturating_duration_since(now));
+                let left = p.due.saturating_duration_since(now);
+                // Sleep to SPIN before the reply is due, then poll without blocking.
+                wait = wait.min(if self.wire_timing {
+                    left.saturating_sub(SPIN)
+                } else {
+                    left
+                });
             }
             if self.rx.buffered() > 0 && !held {
                 wait = wait.min((last_rx + idle).saturating_duration_since(now));
@@ -227,9 +238,14 @@ impl Server {
     /// adds the pty's own latency on top, never less than the wire's time).
     fn line_busy(&mut self, bytes: usize) {
         if self.wire_timing {
+            let now = Instant::now();
+            if self.out.iter().any(|p| p.due > now) {
+                let mut shared = lock(&self.shared);
+                shared.collisions = shared.collisions.saturating_add(1);
+            }
             let bits = bytes as u64 * 10;
             let wire = Duration::from_nanos(bits * 1_000_000_000 / u64::from(self.baud.max(1)));
-            self.cursor = self.cursor.max(Instant::now()) + wire;
+            self.cursor = self.cursor.max(now) + wire;
         }
     }
 
