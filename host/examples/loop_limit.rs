@@ -8,11 +8,13 @@
 //!
 //! The wire's limit is one frame's bytes at ten bits a byte (Sync Write `14 + 5n`, Fast
 //! Sync Read `14 + n`, its reply `8 + 8n`) plus the return delay: [`stream::frame_wire_time`],
-//! the figure `play` refuses rates above. A rate is *sustained* when `play`'s loop runs it
-//! for `--seconds` with no late frame (sent more than half a period after its deadline), no
-//! dropped frame and no reply missing at the next frame. The search tries the limit, then
-//! 5 % lower at a time, in short probes; the best probe that passes is confirmed with a full
-//! run, stepping down until one does.
+//! the figure `play` refuses rates above. Two bars, each searched for: the issue's, a run
+//! of `--seconds` with no late frame (sent more than half a period after its deadline) and
+//! none dropped; and a closed loop's, which also wants every read's replies in before the
+//! next frame and no frame sent over a reply still on the line (the virtual servos count
+//! those collisions: a real half-duplex bus would garble both). Short probes go down from
+//! the limit 5 % at a time; the best probe that meets a bar is confirmed with a full run,
+//! stepping down until one does. A full run at 80 % is reported whatever the search found.
 //!
 //! Beside each case: the round trip of one frame on the virtual bus (goals and read sent,
 //! every reply parsed; median and p99 of 2,000, taken as fast as they go), and a loop that
@@ -135,13 +137,13 @@ struct Trial {
 /// What a run has to show to count as sustained.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Bar {
-    /// The bar: no late frame (and, as a dropped frame is a late one skipped, none
-    /// dropped), read for a half-duplex wire: no frame sent over a reply still on the line
-    /// either, as a real bus would garble both (the virtual one counts them instead). A loop
-    /// that does not wait for its replies is never late, and reads nothing.
+    /// The bar as written: no late frame (and, as a dropped frame is a late one
+    /// skipped, none dropped). It says nothing of the replies: a loop that gives up on a
+    /// read at the next deadline is never late however many it misses.
     OnTime,
-    /// Stricter: on time, and every read's replies in before the next frame (a reply lost
-    /// to a slow wake-up on either side counts here even when nothing collided).
+    /// A closed loop's bar: on time, every read's replies in before the next frame, and no
+    /// frame sent over a reply still on the line (a real half-duplex bus would garble both;
+    /// the virtual one counts them).
     Whole,
 }
 
@@ -149,7 +151,7 @@ impl Trial {
     fn meets(&self, bar: Bar) -> bool {
         let on_time = self.late == 0 && self.dropped == 0 && self.frames > 1;
         match bar {
-            Bar::OnTime => on_time && self.collisions == 0,
+            Bar::OnTime => on_time,
             Bar::Whole => on_time && self.collisions == 0 && self.missed == 0,
         }
     }
@@ -223,6 +225,8 @@ fn trial(case: &Case, rate_hz: f64, seconds: f64) -> anyhow::Result<Trial> {
         // Every short read is counted, none ends the run: the search wants the count.
         max_missed_reads: u32::MAX,
     };
+    // Collisions in the setup (a broadcast ping's replies, say) are not the loop's.
+    let collisions_before: u64 = buses.sims().iter().map(VirtualBus::collisions).sum();
     let s: Summary = buses.stream(
         &case.rig,
         &opts,
@@ -250,7 +254,12 @@ fn trial(case: &Case, rate_hz: f64, seconds: f64) -> anyhow::Result<Trial> {
         achieved_hz: s.achieved_hz,
         read,
         servos: case.rig.servo_ids().len(),
-        collisions: buses.sims().iter().map(VirtualBus::collisions).sum(),
+        collisions: buses
+            .sims()
+            .iter()
+            .map(VirtualBus::collisions)
+            .sum::<u64>()
+            .saturating_sub(collisions_before),
     })
 }
 
