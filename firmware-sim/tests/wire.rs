@@ -207,8 +207,9 @@ fn wire_timing_delays_responses() {
 #[test]
 fn an_instruction_over_a_pending_reply_counts_as_a_collision() {
     // Two pings in one write at 57600 bps: the first's reply is due milliseconds after the
-    // second arrives (at once), so the second meets it on the line. A client that waits for
-    // each reply before its next instruction never collides.
+    // second arrives (at once), so the second meets it on the line and the first reply is
+    // lost, as a half-duplex bus would garble it; the second is answered. A client that
+    // waits for each reply before its next instruction never collides.
     let slow = start(
         BusConfig::new(&[1], &XM430_W350)
             .unwrap()
@@ -224,7 +225,9 @@ fn an_instruction_over_a_pending_reply_counts_as_a_collision() {
     two.extend(ping_frame(1));
     raw(&c, &two);
     assert_eq!(c.read_status_response(3).unwrap().packet_id(), 1);
-    assert_eq!(c.read_status_response(3).unwrap().packet_id(), 1);
+    assert_eq!(slow.collisions(), 1);
+    // Nothing else was sent: the next exchange is answered by its own reply alone.
+    assert_eq!(c.ping(1).unwrap().motor_id, 1);
     assert_eq!(slow.collisions(), 1);
     // Without wire timing nothing is on the line between frames.
     let quick = bus(&[1], &XM430_W350);

@@ -33,7 +33,7 @@
 use anyhow::{bail, ensure, Context as _};
 use armature::bus::SerialBus;
 use armature::buses::OpenBuses;
-use armature::clock::SystemClock;
+use armature::clock::{Clock as _, SystemClock};
 use armature::rig::Rig;
 use armature::signals::Stop;
 use armature::stream::{self, OnExit, PlayLength, PlayOptions, StopReason, Summary};
@@ -278,7 +278,7 @@ struct Found {
     on_time: Outcome,
     whole: Outcome,
     at_80: Trial,
-    round_trip_us: Option<(f64, f64, u32)>,
+    round_trip: Option<RoundTrip>,
     bare_late: (u64, u64),
 }
 
@@ -299,7 +299,7 @@ const CONFIRMS: usize = 2;
 fn search(case: &Case, args: &Args) -> anyhow::Result<Found> {
     let (mut buses, _, delays) = prepare(case)?;
     let (limit_hz, read, bytes) = wire_limit(&mut buses, &case.rig, &delays);
-    let round_trip_us = (buses.len() == 1)
+    let round_trip = (buses.len() == 1)
         .then(|| round_trip(&mut buses.ports()[0], &case.rig))
         .transpose()?;
     drop(buses);
@@ -375,20 +375,31 @@ fn search(case: &Case, args: &Args) -> anyhow::Result<Found> {
         on_time,
         whole,
         at_80,
-        round_trip_us,
+        round_trip,
         bare_late: bare,
     })
 }
 
-/// Median and p99 of 2,000 frames' round trip (goals and read out, every reply in), µs, and
-/// how many of the 2,000 came back short (on a loaded machine a reply can be lost: it is
-/// counted, not fatal, and left out of the times).
-fn round_trip(bus: &mut SerialBus, rig: &Rig) -> anyhow::Result<(f64, f64, u32)> {
+/// 2,000 frames' round trips (goals and read out, every reply in), back to back.
+#[derive(Clone, Copy)]
+struct RoundTrip {
+    p50_us: f64,
+    p99_us: f64,
+    /// How many came back short (on a loaded machine a reply can be lost: it is counted,
+    /// not fatal, and left out of the times).
+    short: u32,
+    /// Frames a second over the 2,000: the loop free-running, as the SDK's runs.
+    free_hz: f64,
+}
+
+/// Times 2,000 round trips back to back.
+fn round_trip(bus: &mut SerialBus, rig: &Rig) -> anyhow::Result<RoundTrip> {
     let ids = rig.servo_ids();
     let goals = vec![armature_core::servo::Ticks::CENTER; ids.len()];
     let mut readings = vec![Reading::Pending; ids.len()];
     let mut times = Vec::with_capacity(2000);
     let mut short = 0;
+    let start = Instant::now();
     for _ in 0..2000 {
         let t = Instant::now();
         bus.write_goals_and_request(&ids, &goals)?;
@@ -402,6 +413,7 @@ fn round_trip(bus: &mut SerialBus, rig: &Rig) -> anyhow::Result<(f64, f64, u32)>
             short += 1;
         }
     }
+    let free_hz = 2000.0 / start.elapsed().as_secs_f64();
     ensure!(!times.is_empty(), "no round trip came back whole");
     times.sort_by(f64::total_cmp);
     let at = |q: usize| {
@@ -410,7 +422,12 @@ fn round_trip(bus: &mut SerialBus, rig: &Rig) -> anyhow::Result<(f64, f64, u32)>
             .copied()
             .unwrap_or(f64::NAN)
     };
-    Ok((at(50), at(99), short))
+    Ok(RoundTrip {
+        p50_us: at(50),
+        p99_us: at(99),
+        short,
+        free_hz,
+    })
 }
 
 /// Sleeps to the deadlines of `period` for `seconds`; returns (late frames, frames): late
@@ -422,7 +439,8 @@ fn bare_sleep_loop(seconds: f64, period: Duration) -> (u64, u64) {
     let mut late = 0;
     for k in 0..frames {
         let due = start + period.mul_f64(k as f64);
-        stop.sleep_until(due);
+        // As `play` sleeps: to just before the deadline, then spinning.
+        SystemClock.sleep_until(due, &stop);
         if Instant::now().saturating_duration_since(due) > period / 2 {
             late += 1;
         }
@@ -532,7 +550,7 @@ fn main() -> anyhow::Result<()> {
         }
         println!("Return Delay Time {delay} µs.\n");
         println!(
-            "| case | read | bytes/cycle | wire's limit | highest rate on time for {0} s: of the limit (goal ≥ 80 %) | replies missing, collisions in that run | lowest rate that failed on time | highest rate with every read whole, no collision, for {0} s | round trip p50 / p99 | {0} s at 80 % of the limit: play, and a bare sleep loop | SDK GroupSyncRead: rate, of the limit | SDK fastSyncRead: rate, of the limit |",
+            "| case | read | bytes/cycle | wire's limit | highest rate on time for {0} s: of the limit (goal ≥ 80 %) | replies missing, collisions in that run | lowest rate that failed on time | highest rate with every read whole, no collision, for {0} s | round trip p50 / p99; free-running as the SDK does: rate, of the limit | {0} s at 80 % of the limit: play, and a bare sleep loop | SDK GroupSyncRead: rate, of the limit | SDK fastSyncRead: rate, of the limit |",
             args.seconds
         );
         println!(
@@ -667,10 +685,14 @@ fn row(case: &Case, f: &Found, sync_cell: &str, fast_cell: &str) {
                 t.rate_hz,
                 pct(t.rate_hz / f.limit_hz)
             )),
-        f.round_trip_us
-            .map_or("—".to_string(), |(a, b, short)| format!(
-                "{a:.0} / {b:.0} µs ({short} of 2000 short)"
-            )),
+        f.round_trip.map_or("—".to_string(), |r| format!(
+            "{:.0} / {:.0} µs; {:.0} Hz, {} ({} of 2000 short)",
+            r.p50_us,
+            r.p99_us,
+            r.free_hz,
+            pct(r.free_hz / f.limit_hz),
+            r.short
+        )),
         at_80(f),
     );
 }

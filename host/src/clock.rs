@@ -22,13 +22,31 @@ pub trait Clock {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct SystemClock;
 
+/// How long before a deadline [`SystemClock`] stops sleeping and spins. A sleeping thread
+/// wakes 50 to 100 µs late on a busy machine (a virtual one more), and a frame sent that
+/// late leaves its replies that much less of the period: near the wire's limit, the
+/// difference between every read whole and a third of them lost. A spin this long costs
+/// at most 15 % of a core at 1 kHz and 1.5 % at 100 Hz.
+const SPIN: Duration = Duration::from_micros(150);
+
 impl Clock for SystemClock {
     fn now(&self) -> Instant {
         Instant::now()
     }
 
     fn sleep_until(&self, deadline: Instant, stop: &Stop) -> Option<Signal> {
-        stop.sleep_until(deadline)
+        if let Some(early) = deadline.checked_sub(SPIN) {
+            if let Some(signal) = stop.sleep_until(early) {
+                return Some(signal);
+            }
+        }
+        while Instant::now() < deadline {
+            if let Some(signal) = stop.signal() {
+                return Some(signal);
+            }
+            std::hint::spin_loop();
+        }
+        None
     }
 }
 

@@ -56,9 +56,8 @@ struct Shared {
     /// The hand's path for each servo (config order), if it has one.
     hands: Vec<Option<HandPath>>,
     /// With wire timing, instructions that arrived while a reply was still on the line. On
-    /// a half-duplex bus the two would garble each other; here both get through, and a
-    /// client that does not wait for its replies would be answered a frame late without
-    /// knowing it, so this says so.
+    /// a half-duplex bus the two would garble each other: the replies are dropped (the
+    /// instruction is still carried out), and this says how often it happened.
     collisions: u64,
 }
 
@@ -200,7 +199,8 @@ impl VirtualBus {
     }
 
     /// With wire timing, how many instructions arrived while a reply was still on the line
-    /// (see [`BusConfig::wire_timing`]); 0 without it.
+    /// (see [`BusConfig::wire_timing`]); each time, the replies still due were dropped, as a
+    /// real half-duplex bus would garble them. 0 without wire timing.
     pub fn collisions(&self) -> u64 {
         lock(&self.shared).collisions
     }

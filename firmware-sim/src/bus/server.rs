@@ -242,6 +242,14 @@ impl Server {
             if self.out.iter().any(|p| p.due > now) {
                 let mut shared = lock(&self.shared);
                 shared.collisions = shared.collisions.saturating_add(1);
+                drop(shared);
+                // On a real bus the replies still on the line arrive garbled, and the line
+                // is the instruction's from now on. Dropping them, and the time they held,
+                // keeps one late frame from pushing every later reply back in a cascade a
+                // real bus never has (the instruction itself is kept: a servo whose own
+                // reply it overlapped might lose it too, which is not modelled).
+                self.out.retain(|p| p.due <= now);
+                self.cursor = now;
             }
             let bits = bytes as u64 * 10;
             let wire = Duration::from_nanos(bits * 1_000_000_000 / u64::from(self.baud.max(1)));
