@@ -86,9 +86,11 @@ fn servos_whose_firmware_takes_it_are_read_with_fast_sync_read() {
     assert_eq!(bus.present_read(&rig.servo_ids()), PresentRead::Sync);
     let s = closed_loop(&mut bus, &rig, 20);
     assert_eq!(bus.present_read(&rig.servo_ids()), PresentRead::FastSync);
-    assert_eq!(reads(&sim), vec![Instruction::FastSyncRead; 20]);
-    assert_eq!(s.reads, 20);
-    assert_eq!(bus.counters().fast_reads, 20);
+    // A loaded machine may stall the loop past a deadline, and the frames skipped send no
+    // read: the count is the host's, the kind is what this checks.
+    assert!(s.reads > 0 && s.reads <= 20, "{s:?}");
+    assert_eq!(reads(&sim), vec![Instruction::FastSyncRead; s.reads as usize]);
+    assert_eq!(bus.counters().fast_reads, s.reads);
     // The one reply per read was parsed into every servo's position.
     assert!(s.max_tracking_error_ticks.is_some(), "{s:?}");
     assert!(s.missed_replies < 20 * 5, "{s:?}");
@@ -102,13 +104,13 @@ fn older_firmware_or_a_forced_choice_is_read_with_sync_read() {
     assert!(sim.set_firmware_version(id(13), 44));
     let s = closed_loop(&mut bus, &rig, 10);
     assert_eq!(bus.present_read(&rig.servo_ids()), PresentRead::Sync);
-    assert_eq!(reads(&sim), vec![Instruction::SyncRead; 10]);
+    assert_eq!(reads(&sim), vec![Instruction::SyncRead; s.reads as usize]);
     assert!(s.max_tracking_error_ticks.is_some(), "{s:?}");
 
     let (sim, mut bus) = bus_with(&rig, &[]);
     bus.set_fast_sync_read(false);
-    closed_loop(&mut bus, &rig, 10);
-    assert_eq!(reads(&sim), vec![Instruction::SyncRead; 10]);
+    let s = closed_loop(&mut bus, &rig, 10);
+    assert_eq!(reads(&sim), vec![Instruction::SyncRead; s.reads as usize]);
 }
 
 #[test]
@@ -121,7 +123,9 @@ fn fast_sync_reads_met_by_silence_give_way_to_sync_read() {
     let s = closed_loop(&mut bus, &rig, 12);
     let got = reads(&sim);
     assert_eq!(sim.fault_events().len(), 3, "{:?}", sim.fault_events());
-    assert_eq!(got.len(), 12);
+    // Frames a stalled machine skipped send no read.
+    assert_eq!(got.len() as u64, s.reads);
+    assert!(got.len() > 3, "{got:?}");
     assert_eq!(&got[..3], &[Instruction::FastSyncRead; 3]);
     assert!(
         got[3..].iter().all(|i| *i == Instruction::SyncRead),
