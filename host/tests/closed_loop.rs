@@ -89,7 +89,10 @@ fn servos_whose_firmware_takes_it_are_read_with_fast_sync_read() {
     // A loaded machine may stall the loop past a deadline, and the frames skipped send no
     // read: the count is the host's, the kind is what this checks.
     assert!(s.reads > 0 && s.reads <= 20, "{s:?}");
-    assert_eq!(reads(&sim), vec![Instruction::FastSyncRead; s.reads as usize]);
+    assert_eq!(
+        reads(&sim),
+        vec![Instruction::FastSyncRead; s.reads as usize]
+    );
     assert_eq!(bus.counters().fast_reads, s.reads);
     // The one reply per read was parsed into every servo's position.
     assert!(s.max_tracking_error_ticks.is_some(), "{s:?}");
