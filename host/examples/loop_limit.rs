@@ -522,8 +522,9 @@ fn main() -> anyhow::Result<()> {
         "Closed loop: `play --read-every 1` against the virtual servos with wire timing. \
          The wire's limit = one frame's bytes × 10 bits / baud + the return delays (one, for \
          a Fast Sync Read). Sustained = {} s with no late frame (sent more than half a period \
-         after its deadline) and none dropped, the issue's bar; the stricter bar also wants \
-         every read's replies in before the next frame. The search goes down from the limit \
+         after its deadline) and none dropped, the issue's bar; a closed loop's bar also wants \
+         every read's replies in before the next frame and no frame sent over a reply still \
+         on the line (a collision, which a real half-duplex bus would garble). The search goes down from the limit \
          in 5 % steps ({} s probes, then {} s runs to confirm).\n",
         args.seconds, args.probe_seconds, args.seconds
     );

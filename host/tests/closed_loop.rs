@@ -138,6 +138,25 @@ fn fast_sync_reads_met_by_silence_give_way_to_sync_read() {
 }
 
 #[test]
+fn silences_after_an_answered_fast_sync_read_keep_it() {
+    // The servos answer Fast Sync Reads for a few frames, then five in a row meet silence
+    // (a stall, as a loaded machine makes): the servos take Fast Sync Read, so the bus keeps
+    // it rather than fall back for good to the far slower Sync Read.
+    let rig = arm();
+    let (sim, mut bus) = bus_with(&rig, &["drop@11:after=13:n=5"]);
+    let s = closed_loop(&mut bus, &rig, 14);
+    assert_eq!(sim.fault_events().len(), 5, "{:?}", sim.fault_events());
+    let got = reads(&sim);
+    assert_eq!(got.len() as u64, s.reads);
+    assert!(
+        got.iter().all(|i| *i == Instruction::FastSyncRead),
+        "{got:?}"
+    );
+    assert_eq!(bus.present_read(&rig.servo_ids()), PresentRead::FastSync);
+    assert!(s.missed_replies >= 25, "{s:?}");
+}
+
+#[test]
 fn the_wire_time_counts_the_read_the_bus_will_send() {
     let delays = [500u32; 5];
     // 39 bytes of goals; 19 of request; 5 x 15 of replies after five return delays.

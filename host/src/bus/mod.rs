@@ -53,7 +53,10 @@ const PRESENT_LEN: u16 = 4;
 /// Fast Sync Reads in a row that met nothing but silence before the bus reads with Sync
 /// Read instead: a servo whose firmware version promises Fast Sync Read but that ignores it
 /// would otherwise never be read. More than one, so that a single lost reply (a servo
-/// unplugged for a moment) does not give up the faster read for the rest of the stream.
+/// unplugged for a moment) does not give up the faster read for the rest of the stream;
+/// and only while no Fast Sync Read has been answered yet, since servos that answered one
+/// take it, and their later silences are stalls, which the far slower Sync Read would make
+/// worse for good.
 const FAST_READ_SILENCES: u32 = 3;
 
 /// The receive buffer: a Fast Sync Read reply of 64 servos (8 + 8n bytes) with room for
@@ -96,6 +99,8 @@ pub struct SerialBus {
     fast_allowed: bool,
     /// Fast Sync Reads in a row that nobody answered.
     fast_silences: u32,
+    /// Some Fast Sync Read has been answered on this bus.
+    fast_answered: bool,
 }
 
 impl std::fmt::Debug for SerialBus {
@@ -155,6 +160,7 @@ impl SerialBus {
             fast_capable: vec![false; 256],
             fast_allowed: true,
             fast_silences: 0,
+            fast_answered: false,
         })
     }
 

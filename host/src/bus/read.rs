@@ -151,19 +151,20 @@ impl OpenRead {
 
 impl SerialBus {
     /// Ends the open read, if any (what did not answer is missed), and returns it. Fast
-    /// Sync Reads that meet nothing but silence [`FAST_READ_SILENCES`] times in a row give
-    /// way to Sync Read.
+    /// Sync Reads that meet nothing but silence [`FAST_READ_SILENCES`] times in a row, before
+    /// any was answered, give way to Sync Read.
     pub(super) fn end_read(&mut self) -> Option<OpenRead> {
         let mut read = self.read.take()?;
         read.close();
         if read.kind == PresentRead::FastSync {
             if read.silent() {
                 self.fast_silences = self.fast_silences.saturating_add(1);
-                if self.fast_silences >= FAST_READ_SILENCES {
+                if self.fast_silences >= FAST_READ_SILENCES && !self.fast_answered {
                     self.fast_allowed = false;
                 }
             } else {
                 self.fast_silences = 0;
+                self.fast_answered = true;
             }
         }
         Some(read)
