@@ -125,3 +125,9 @@ pub mod rigs;
 pub mod scene;
 pub mod servo;
 pub mod state;
+pub mod trig;
+
+/// The README's firmware example, compiled as a doc test so that it cannot rot.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

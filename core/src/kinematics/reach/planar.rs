@@ -9,7 +9,10 @@
 //! [`Planar::with_pitch`] solves for a pitch; [`Planar::seeds`] gives the solutions for a fan
 //! of pitches (or the branches of one pitch), best first, to restart the iteration from.
 
-use super::{clamp, dot, sub, ReachChain, Vec3, Work, DEG, SLOTS};
+use super::solve::Work;
+use super::vector::{clamp, dot, sub};
+use super::{ReachChain, DEG, SLOTS};
+use crate::math::Vec3;
 use core::f32::consts::PI;
 
 /// How close to exact the shape's conditions must hold: angles in degrees, scales, and
@@ -24,7 +27,8 @@ const FAN: usize = 36;
 type V2 = [f32; 2];
 
 fn rot(psi: f32, v: V2) -> V2 {
-    let (s, c) = libm::sincosf(psi);
+    // Core's single-precision sine and cosine take degrees.
+    let (s, c) = crate::trig::sin_cos_deg(psi / DEG);
     [c * v[0] - s * v[1], s * v[0] + c * v[1]]
 }
 
@@ -175,7 +179,7 @@ impl Planar {
         let parent = *work.parent(first);
         let t = &start[first];
         let origin = parent.transform_point([t[3], t[4], t[5]]);
-        let axes = [0, 1, 2].map(|k| super::column(&parent, k));
+        let axes = [0, 1, 2].map(|k| super::vector::column(&parent, k));
         for i in 0..3 {
             for j in 0..3 {
                 let want = if i == j { 1.0 } else { 0.0 };
@@ -308,7 +312,7 @@ impl Planar {
             };
         }
         // The arm's point in the plane of the (clamped) yaw, and the target's.
-        let (sy, cy) = libm::sincosf(angles[0] * DEG);
+        let (sy, cy) = crate::trig::sin_cos_deg(angles[0]);
         let (ta, tb, tc) = (tau[self.a], tau[self.b], tau[self.c]);
         let x = tc * cy + self.sigma * tb * sy;
         let out_of_plane = tb * cy - self.sigma * tc * sy;
