@@ -7,6 +7,7 @@
 
 pub mod author;
 pub mod bus;
+pub mod buses;
 pub mod cli;
 pub mod clock;
 pub mod csv_log;

@@ -56,6 +56,10 @@ struct Shared {
     faults: History<FaultEvent>,
     /// The hand's path for each servo (config order), if it has one.
     hands: Vec<Option<HandPath>>,
+    /// With wire timing, instructions that arrived while a reply was still on the line. On
+    /// a half-duplex bus the two would garble each other: the replies are dropped (the
+    /// instruction is still carried out), and this says how often it happened.
+    collisions: u64,
 }
 
 impl Shared {
@@ -168,6 +172,7 @@ impl VirtualBus {
             servos,
             log: History::new(),
             faults: History::new(),
+            collisions: 0,
         }));
         let mut server = Server::new(Arc::clone(&shared), Arc::clone(&clock), config, code);
         server.start_faults();
@@ -216,6 +221,13 @@ impl VirtualBus {
             .flatten()
     }
 
+    /// With wire timing, how many instructions arrived while a reply was still on the line
+    /// (see [`BusConfig::wire_timing`]); each time, the replies still due were dropped, as a
+    /// real half-duplex bus would garble them. 0 without wire timing.
+    pub fn collisions(&self) -> u64 {
+        lock(&self.shared).collisions
+    }
+
     /// Every instruction frame received so far, in order (the most recent [`HISTORY`]).
     pub fn log(&self) -> Vec<LoggedInstruction> {
         lock(&self.shared).log.to_vec()
@@ -243,6 +255,13 @@ impl VirtualBus {
     pub fn set_present_position(&self, id: ServoId, position: Ticks) -> bool {
         let now = self.now();
         self.with_servo(id, |s, _| s.set_present_position(now, position))
+            .is_some()
+    }
+
+    /// Makes the servo report firmware `version` (see [`Servo::set_firmware_version`]);
+    /// false if no such servo.
+    pub fn set_firmware_version(&self, id: ServoId, version: u8) -> bool {
+        self.with_servo(id, |s, _| s.set_firmware_version(version))
             .is_some()
     }
 

@@ -15,6 +15,11 @@ use super::server::Server;
 
 /// The longest the bus thread blocks before looking at its stop flag.
 const POLL: Duration = Duration::from_millis(10);
+/// With wire timing, a reply due within this long is waited for by polling the pty without
+/// blocking rather than by sleeping: a sleeping thread wakes tens of µs late or more on a
+/// busy machine, and that lateness would be the simulator's, not the wire's. Long enough
+/// to cover a typical wake-up, short enough that the spinning costs little.
+const SPIN: Duration = Duration::from_micros(150);
 /// Unread bytes in the pty above which nobody is reading: they are thrown away, as a UART
 /// overruns, rather than block the bus thread when the buffer fills.
 const STALE_INPUT: u32 = 2048;
@@ -42,10 +47,14 @@ impl PtyServer {
                 self.send(&bytes);
             }
             let mut wait = POLL;
-            for deadline in [self.server.next_due(), self.server.idle_deadline()]
-                .into_iter()
-                .flatten()
-            {
+            // Sleep to SPIN before a reply is due, then poll without blocking.
+            let spin = if self.server.wire_timing {
+                SPIN
+            } else {
+                Duration::ZERO
+            };
+            let reply = self.server.next_due().map(|d| d.saturating_sub(spin));
+            for deadline in [reply, self.server.idle_deadline()].into_iter().flatten() {
                 wait = wait.min(deadline.saturating_sub(now));
             }
             let _ = self.master.set_timeout(wait);

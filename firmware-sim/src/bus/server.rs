@@ -21,6 +21,9 @@ use crate::servo::dispatch::{self, Reply, Sink};
 
 /// The receive buffer: the longest instruction frame the servos take.
 pub(super) const RX_CAPACITY: usize = 4096;
+/// Bytes of an instruction frame besides its parameters: header (4), ID, length (2),
+/// instruction and CRC (2). Stuffing is left out: goals and IDs in range never need it.
+const INSTRUCTION_OVERHEAD: usize = 10;
 /// Scratch space for read replies (a whole control table per servo for fast reads).
 const SCRATCH: usize = 16 * 1024;
 
@@ -40,6 +43,9 @@ pub(super) struct OwnedReply {
 pub(super) struct Collect {
     pub(super) replies: Vec<OwnedReply>,
     pub(super) goals: Vec<(usize, Ticks)>,
+    /// The servos the instruction reached (by config index): a combined reply (Fast Sync
+    /// Read, Fast Bulk Read) is all of theirs, so a fault aimed at any of them strikes it.
+    pub(super) involved: Vec<usize>,
 }
 
 impl Sink for Collect {
@@ -210,7 +216,10 @@ impl Server {
                 Some(Err(e)) => Err(e),
             };
             match item {
-                Ok((id, code, body)) => self.frame(id, code, &body),
+                Ok((id, code, body)) => {
+                    self.line_busy(INSTRUCTION_OVERHEAD + body.len());
+                    self.frame(id, code, &body)
+                }
                 Err(FrameError::BadCrc { .. }) => {
                     // The receiver has skipped the bad frame's first byte.
                     let start = self
@@ -231,6 +240,32 @@ impl Server {
         let keep = self.rx.buffered().min(self.mirror.len());
         let drop = self.mirror.len() - keep;
         self.mirror.drain(..drop);
+    }
+
+    /// With wire timing, an instruction of `bytes` bytes has just come in: on a real bus it
+    /// took its time at the baud rate to arrive, and no servo answers before its last byte.
+    /// A transport hands it over at once, so the line is taken to be busy with it from now
+    /// (which adds the transport's own latency on top, never less than the wire's time).
+    fn line_busy(&mut self, bytes: usize) {
+        if !self.wire_timing {
+            return;
+        }
+        let now = self.wire_now;
+        if self.out.iter().any(|p| p.due > now) {
+            let mut shared = lock(&self.shared);
+            shared.collisions = shared.collisions.saturating_add(1);
+            drop(shared);
+            // On a real bus the replies still on the line arrive garbled, and the line is
+            // the instruction's from now on. Dropping them, and the time they held, keeps
+            // one late frame from pushing every later reply back in a cascade a real bus
+            // never has (the instruction itself is kept: a servo whose own reply it
+            // overlapped might lose it too, which is not modelled).
+            self.out.retain(|p| p.due <= now);
+            self.cursor = now;
+        }
+        let bits = bytes as u64 * 10;
+        let wire = Duration::from_nanos(bits * 1_000_000_000 / u64::from(self.baud.max(1)));
+        self.cursor = self.cursor.max(now) + wire;
     }
 
     fn bad_crc(&mut self, id: u8, code: u8) {
@@ -306,6 +341,7 @@ impl Server {
             }
             let events = strike_state_faults(&mut self.faults, &mut shared.servos, &involved, now);
             shared.faults.extend(events);
+            sink.involved = involved;
         }
         self.emit(sink);
     }

@@ -221,6 +221,13 @@ impl Servo {
         self.update(now);
     }
 
+    /// Makes the servo report firmware `version` (Firmware Version, 6, and its ping reply)
+    /// until a factory reset, as an older or newer servo would: for clients that choose
+    /// their instructions by firmware. The instructions it answers stay the same.
+    pub fn set_firmware_version(&mut self, version: u8) {
+        self.put(table::FIRMWARE_VERSION, i64::from(version));
+    }
+
     /// A hand on the horn puts the shaft where Present Position reads `position` at `now`,
     /// if torque is off; with torque on the servo holds its goal and nothing moves. Returns
     /// whether the shaft went there.
