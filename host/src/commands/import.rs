@@ -1,0 +1,68 @@
+//! `armature import urdf`: a rig file made from a robot description. Whether an import
+//! error is bad input (exit 2) or a failure (exit 1) is the importer's to say; this says it
+//! with the exit code, and prints the summary of what was written.
+
+use crate::{note, out, Failure};
+use armature::cli;
+
+/// `armature import urdf`: the rig written through a temporary file, then a summary.
+pub(crate) fn import(a: cli::ImportCommand) -> Result<u8, Failure> {
+    use armature::urdf::{self, ImportError, ImportOptions};
+    let cli::ImportCommand::Urdf(a) = a;
+    let fail = |e: ImportError| {
+        if e.is_input() {
+            Failure::input(e)
+        } else {
+            Failure::run(e)
+        }
+    };
+    if !a.force && a.out.exists() {
+        return Err(fail(ImportError::Exists(a.out.clone())));
+    }
+    let servos = a
+        .servos
+        .iter()
+        .map(|s| urdf::parse_servo(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(fail)?;
+    let opts = ImportOptions {
+        root: a.root.clone(),
+        tips: a.tips.clone(),
+        servos,
+        name: a.name.clone(),
+    };
+    let imported = urdf::import_file(&a.urdf, &opts).map_err(fail)?;
+    urdf::write_rig(&a.out, &imported.text, a.force).map_err(fail)?;
+    let kinds: Vec<String> = imported
+        .kinds
+        .iter()
+        .map(|(k, n)| format!("{n} {k}"))
+        .collect();
+    let mut text = format!(
+        "wrote {}: rig '{}' on link '{}', {} joints ({}), {} servos, Euler order {}\n",
+        a.out.display(),
+        imported.name,
+        imported.root,
+        imported.joints,
+        kinds.join(", "),
+        imported.servos,
+        imported.euler_order
+    );
+    if !imported.turned.is_empty() {
+        text.push_str(&format!(
+            "frames turned against the URDF's to keep their channels exact: {}\n",
+            imported.turned.join(", ")
+        ));
+    }
+    if !imported.helpers.is_empty() {
+        text.push_str(&format!(
+            "fixed nodes added for prismatic axes: {}\n",
+            imported.helpers.join(", ")
+        ));
+    }
+    out(&text)?;
+    for n in &imported.notes {
+        note(n);
+    }
+    Ok(0)
+}

@@ -1,0 +1,53 @@
+//! The runners of the `armature` binary's commands, one module per command or family of
+//! commands, each turning its parsed arguments into calls on the library, lines on standard
+//! output and an exit code. They are the binary's, not the library's: what they print and
+//! which [`Failure`] a library error becomes are the command line's business, and the
+//! end-to-end tests hold them to it through the binary itself.
+//!
+//! This module holds the checks more than one command makes, with the messages they share.
+
+mod armed;
+pub(crate) mod author;
+pub(crate) mod import;
+pub(crate) mod play;
+pub(crate) mod pose;
+pub(crate) mod reach;
+pub(crate) mod servos;
+pub(crate) mod view;
+
+use crate::Failure;
+use armature::cli::ArgError;
+use armature::rig::Rig;
+use std::path::Path;
+
+fn load_rig(path: &Path) -> Result<Rig, Failure> {
+    Rig::load(path).map_err(Failure::input)
+}
+
+fn input(e: ArgError) -> Failure {
+    Failure::input(e)
+}
+
+/// Refuses a rig without servos for a command that drives them: bad input, found before
+/// any port is opened.
+fn need_servos(rig: &Rig, path: &Path) -> Result<(), Failure> {
+    if rig.servo_map.is_empty() {
+        return Err(Failure::input(anyhow::anyhow!(
+            "{}: the rig has no servos to drive (add [[servos]] to it)",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The clip called `name`, or a message listing the ones there are.
+fn clip_named(rig: &Rig, name: &str) -> Result<armature_core::clip::ClipIndex, Failure> {
+    rig.clip_index(name).ok_or_else(|| {
+        let names = rig.clip_names();
+        Failure::input(if names.is_empty() {
+            anyhow::anyhow!("unknown clip '{name}' (the rig has no clips)")
+        } else {
+            anyhow::anyhow!("unknown clip '{name}' (the rig has: {})", names.join(", "))
+        })
+    })
+}

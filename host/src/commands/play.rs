@@ -1,0 +1,150 @@
+//! `armature play`: a clip streamed to every servo of a rig, on every bus the rig names.
+//! Everything that can be refused without the arm (the arguments, the rig, the clip, the
+//! log file, the wire's budget) is refused before torque goes on; from then on the exit
+//! policy is armed.
+
+use super::armed::ArmedBuses;
+use super::{clip_named, input, load_rig, need_servos};
+use crate::{note, out, Failure, EXIT_FAILURE};
+use armature::buses::OpenBuses;
+use armature::cli;
+use armature::clock::SystemClock;
+use armature::csv_log::CsvLog;
+use armature::progress;
+use armature::signals::Stop;
+use armature::stream::{self, PlayLength, PlayOptions, StopReason};
+
+pub(crate) fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
+    let rate = cli::check_rate(a.rate, cli::MIN_RATE_HZ, cli::MAX_RATE_HZ).map_err(input)?;
+    let length = match (a.duration, a.loops) {
+        (Some(d), _) => PlayLength::Seconds(cli::check_duration(d).map_err(input)?),
+        (None, Some(n)) => PlayLength::Loops(n),
+        (None, None) => PlayLength::Loops(1),
+    };
+    let rig = load_rig(&a.rig)?;
+    need_servos(&rig, &a.rig)?;
+    let clip = match &a.clip {
+        Some(name) => clip_named(&rig, name)?,
+        None if rig.clips.is_empty() => {
+            return Err(Failure::input(anyhow::anyhow!(
+                "{}: the rig has no clips",
+                a.rig.display()
+            )))
+        }
+        None => armature_core::clip::ClipIndex(0),
+    };
+    let frames = stream::planned_frames(&rig, clip, rate, length).map_err(Failure::input)?;
+    let clip_name = rig
+        .clip_names()
+        .get(clip.get())
+        .cloned()
+        .unwrap_or_default();
+    // Everything that can fail without the arm is done before the arm is touched.
+    let mut log = match &a.log {
+        Some(p) => Some(CsvLog::create(p, &rig.servo_ids()).map_err(Failure::input)?),
+        None => None,
+    };
+    let stop = Stop::on_signals()
+        .map_err(|e| Failure::run(anyhow::Error::new(e).context("cannot handle signals")))?;
+    let mut buses =
+        OpenBuses::open(&rig, a.bus.port.as_deref(), a.bus.baud).map_err(Failure::open)?;
+    out(&format!(
+        "armature: playing clip '{clip_name}' of rig '{}' on {} servos at {} Hz via {}\n",
+        rig.name,
+        rig.servo_map.len(),
+        cli::number(rate),
+        buses.describe()
+    ))?;
+    let present = buses.check_servos(&rig).map_err(Failure::run)?;
+    let delays = buses.return_delays_us().map_err(Failure::run)?;
+    buses
+        .check_wire(rate, a.read_every, &delays)
+        .map_err(Failure::input)?;
+    let outside = stream::outside_limits(&rig, &present).map_err(Failure::run)?;
+    if a.refuse_outside_limits && !outside.is_empty() {
+        return Err(Failure::run(stream::StreamError::OutsideLimits(outside)));
+    }
+    for line in &outside {
+        note(line);
+    }
+    if let Some(signal) = stop.signal() {
+        note(&format!(
+            "{} ({}) before torque went on; nothing was moved",
+            signal.verb(),
+            signal.name()
+        ));
+        return Ok(signal.exit_code());
+    }
+    let mut armed = ArmedBuses {
+        buses: &mut buses,
+        rig: &rig,
+        on_exit: a.on_exit,
+        done: false,
+    };
+    if let Err(e) = armed.buses.enable_torque(&present) {
+        let report = armed.apply();
+        note(&report.text);
+        return Err(Failure::run(e));
+    }
+    out(&format!(
+        "armature: {} servos answered, models and modes checked, goals set to where they stand, torque on\n",
+        rig.servo_map.len()
+    ))?;
+    let opts = PlayOptions {
+        clip,
+        rate_hz: rate,
+        length,
+        interpolation: a.interp.into(),
+        on_exit: a.on_exit,
+        read_every: a.read_every,
+        max_missed_reads: a.max_missed_reads,
+    };
+    let before = armed.buses.counters();
+    let bar = progress::bar(frames);
+    let summary = armed.buses.stream(
+        &rig,
+        &opts,
+        &present,
+        &stop,
+        &SystemClock,
+        log.as_mut(),
+        &mut |f| {
+            progress::update(&bar, f);
+            Ok(())
+        },
+    );
+    // stream() has applied the policy, whatever stopped it.
+    armed.done = true;
+    bar.finish_and_clear();
+    let after = armed.buses.counters();
+    let wire = progress::WireBytes {
+        written: after.bytes_written - before.bytes_written,
+        sync_write: after.sync_write_bytes - before.sync_write_bytes,
+    };
+    drop(armed);
+    let printed = out(&format!(
+        "{}\n",
+        progress::summary_text(&summary, rig.servo_map.len(), wire)
+    ));
+    drop(buses);
+    let policy_failed = !summary.exit_policy.reached_all;
+    match summary.reason {
+        StopReason::Finished => {
+            printed?;
+            Ok(if policy_failed { EXIT_FAILURE } else { 0 })
+        }
+        StopReason::Signal(signal) => {
+            note(&format!(
+                "{}; {} (after {})",
+                signal.verb(),
+                summary.exit_policy.text,
+                signal.name()
+            ));
+            Ok(signal.exit_code())
+        }
+        StopReason::Fault(e) => {
+            note(&format!("streaming stopped: {}", summary.exit_policy.text));
+            Err(Failure::run(e))
+        }
+    }
+}

@@ -1,0 +1,210 @@
+//! `armature reach`: the joint angles that put an end effector on a point, solved and
+//! printed as `pose` prints a pose; with `--port`, the arm moved there by `play`'s
+//! streaming and safety rules, starting from where it stands.
+
+use super::armed::Armed;
+use super::{input, load_rig};
+use crate::{note, out, Failure, EXIT_FAILURE};
+use armature::cli;
+use armature::clock::SystemClock;
+use armature::inspect::{self, PoseChoice};
+use armature::signals::Stop;
+use armature::stream::{self, PlayLength, PlayOptions, StopReason};
+use armature::virtual_bus;
+
+/// `armature reach`: solve, print the pose, and with `--port` move there as `play` would.
+pub(crate) fn reach(a: cli::ReachArgs) -> Result<u8, Failure> {
+    use armature::reach as r;
+    use armature_core::kinematics::reach::ReachTarget;
+    let to = cli::parse_point(&a.to).map_err(input)?;
+    let pitch = a.pitch.map(cli::check_pitch).transpose().map_err(input)?;
+    let tolerance = cli::check_tolerance(a.tolerance).map_err(input)?;
+    let rig = load_rig(&a.rig)?;
+    let joint = |flag: &str, name: &str| {
+        rig.hierarchy.index_of(name).ok_or_else(|| {
+            Failure::input(anyhow::anyhow!(
+                "{flag} {name}: the rig has no joint '{name}' (its joints: {})",
+                rig.joint_names().join(", ")
+            ))
+        })
+    };
+    let effector = joint("--effector", &a.effector)?;
+    let root = match &a.root {
+        Some(name) => joint("--root", name)?,
+        None => r::top_of(rig.hierarchy, effector),
+    };
+    let chain = r::chain(&rig.pool, &rig.servo_map, root, effector).map_err(|e| {
+        Failure::input(anyhow::anyhow!(
+            "--effector {}: {}",
+            a.effector,
+            r::chain_error_text(rig.hierarchy, !rig.servo_map.is_empty(), &e)
+        ))
+    })?;
+    // Checked above to be finite and in range, so core takes them.
+    let mut target = ReachTarget::new(to.map(|v| v as f32))
+        .map_err(|e| Failure::input(anyhow::anyhow!("--to {}: {e}", a.to)))?;
+    if let Some(p) = pitch {
+        target = target
+            .with_pitch(p as f32)
+            .map_err(|e| Failure::input(anyhow::anyhow!("--pitch: {e}")))?;
+    }
+    let from = match &a.from {
+        Some(k) => Some(PoseChoice::Key(
+            inspect::resolve_key(&rig, k).map_err(Failure::input)?,
+        )),
+        None => None,
+    };
+    let values = inspect::parse_values(&rig, &a.angles).map_err(Failure::input)?;
+    let given = from.is_some() || !values.is_empty();
+    let start_choice = {
+        let on = from.unwrap_or(PoseChoice::Key(armature_core::pool::PoseIndex::BASE));
+        if values.is_empty() {
+            on
+        } else {
+            PoseChoice::Set {
+                on: Box::new(on),
+                values,
+            }
+        }
+    };
+    let start = inspect::state_for(&rig, &start_choice).map_err(Failure::input)?;
+    let print =
+        |state: &armature_core::state::HierarchyState<'static, { armature::rig::MAX_JOINTS }>,
+         summary: &r::Summary|
+         -> Result<(), Failure> {
+            let report = inspect::report(&rig, state);
+            if a.json {
+                #[derive(serde::Serialize)]
+                struct Json<'a> {
+                    #[serde(flatten)]
+                    pose: &'a inspect::PoseReport,
+                    reach: &'a r::Summary,
+                }
+                let text = serde_json::to_string_pretty(&Json {
+                    pose: &report,
+                    reach: summary,
+                })
+                .map_err(Failure::run)?;
+                out(&format!("{text}\n"))
+            } else {
+                out(&format!(
+                    "{}\n{}\n",
+                    inspect::table(&report),
+                    r::summary_text(summary)
+                ))
+            }
+        };
+    let Some(port) = &a.port else {
+        let (state, summary) = r::solve(&rig.pool, &chain, &start, &target, tolerance);
+        print(&state, &summary)?;
+        if !summary.reached {
+            return Err(Failure::run(anyhow::anyhow!(
+                "{}",
+                r::unreached_text(&summary)
+            )));
+        }
+        return Ok(0);
+    };
+
+    // With the arm: where the servos stand first (nothing is moved to find out).
+    if rig.servo_map.is_empty() {
+        return Err(Failure::input(anyhow::anyhow!(
+            "{}: the rig has no servos to move",
+            a.rig.display()
+        )));
+    }
+    let stop = Stop::on_signals()
+        .map_err(|e| Failure::run(anyhow::Error::new(e).context("cannot handle signals")))?;
+    let baud = a.baud.unwrap_or(rig.baud);
+    let (mut bus, virt) =
+        virtual_bus::open(&rig, Some(port.as_path()), baud).map_err(Failure::open)?;
+    let present = stream::check_servos(&mut bus, &rig).map_err(Failure::run)?;
+    let outside = stream::outside_limits(&rig, &present).map_err(Failure::run)?;
+    for line in &outside {
+        note(line);
+    }
+    // Without --from or --angles the solve starts where the arm is: the smallest move.
+    let start = if given {
+        start
+    } else {
+        let mut s = start;
+        let sample = r::present_sample(&rig, &present, s.sample().spatial_poses);
+        s.sample_mut().spatial_poses.copy_from_slice(&sample);
+        s.concat(&rig.pool).map_err(Failure::run)?;
+        s.convert(rig.pool.euler_order());
+        s.forward_kinematics();
+        s
+    };
+    let (state, summary) = r::solve(&rig.pool, &chain, &start, &target, tolerance);
+    print(&state, &summary)?;
+    if !summary.reached {
+        return Err(Failure::run(anyhow::anyhow!(
+            "{}; nothing was moved",
+            r::unreached_text(&summary)
+        )));
+    }
+    let from_sample = r::present_sample(&rig, &present, start.sample().spatial_poses);
+    let to_sample = state.sample().spatial_poses.to_vec();
+    let (rig, seconds) = r::into_move(rig, &from_sample, &to_sample).map_err(Failure::run)?;
+    if let Some(signal) = stop.signal() {
+        note(&format!(
+            "{} ({}) before torque went on; nothing was moved",
+            signal.verb(),
+            signal.name()
+        ));
+        return Ok(signal.exit_code());
+    }
+    let mut armed = Armed {
+        bus: &mut bus,
+        rig: &rig,
+        on_exit: a.on_exit,
+        done: false,
+    };
+    if let Err(e) = stream::enable_torque(armed.bus(), &rig, &present) {
+        let report = armed.apply();
+        note(&report.text);
+        return Err(Failure::run(e));
+    }
+    note(&format!(
+        "moving {} servos to the solved pose over {} s",
+        rig.servo_map.len(),
+        cli::number((seconds * 100.0).round() / 100.0)
+    ));
+    let opts = PlayOptions {
+        clip: armature_core::clip::ClipIndex(0),
+        rate_hz: 100.0,
+        length: PlayLength::Loops(1),
+        interpolation: armature_core::state::InterpolationMode::Lerp,
+        on_exit: a.on_exit,
+        read_every: 10,
+        max_missed_reads: 10,
+    };
+    let summary = stream::stream(
+        armed.bus(),
+        &rig,
+        &opts,
+        &present,
+        &stop,
+        &SystemClock,
+        None,
+        &mut |_| Ok(()),
+    );
+    // stream() has applied the policy, whatever stopped it.
+    armed.done = true;
+    drop(armed);
+    drop(bus);
+    drop(virt);
+    note(&format!(
+        "{} frames sent; {}",
+        summary.frames_sent, summary.exit_policy.text
+    ));
+    let policy_failed = !summary.exit_policy.reached_all;
+    match summary.reason {
+        StopReason::Finished => Ok(if policy_failed { EXIT_FAILURE } else { 0 }),
+        StopReason::Signal(signal) => {
+            note(&format!("{} (after {})", signal.verb(), signal.name()));
+            Ok(signal.exit_code())
+        }
+        StopReason::Fault(e) => Err(Failure::run(e)),
+    }
+}
