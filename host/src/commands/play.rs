@@ -4,7 +4,7 @@
 //! policy is armed.
 
 use super::armed::ArmedBuses;
-use super::{clip_named, input, load_rig, need_servos};
+use super::{clip_named, input, load_rig, need_servos, stopped_before_torque};
 use crate::{note, out, Failure, EXIT_FAILURE};
 use armature::buses::OpenBuses;
 use armature::cli;
@@ -67,13 +67,8 @@ pub(crate) fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
     for line in &outside {
         note(line);
     }
-    if let Some(signal) = stop.signal() {
-        note(&format!(
-            "{} ({}) before torque went on; nothing was moved",
-            signal.verb(),
-            signal.name()
-        ));
-        return Ok(signal.exit_code());
+    if let Some(code) = stopped_before_torque(&stop) {
+        return Ok(code);
     }
     let mut armed = ArmedBuses {
         buses: &mut buses,

@@ -3,7 +3,7 @@
 //! streaming and safety rules, starting from where it stands.
 
 use super::armed::Armed;
-use super::{input, load_rig};
+use super::{input, load_rig, stopped_before_torque};
 use crate::{note, out, Failure, EXIT_FAILURE};
 use armature::cli;
 use armature::clock::SystemClock;
@@ -146,13 +146,8 @@ pub(crate) fn reach(a: cli::ReachArgs) -> Result<u8, Failure> {
     let from_sample = r::present_sample(&rig, &present, start.sample().spatial_poses);
     let to_sample = state.sample().spatial_poses.to_vec();
     let (rig, seconds) = r::into_move(rig, &from_sample, &to_sample).map_err(Failure::run)?;
-    if let Some(signal) = stop.signal() {
-        note(&format!(
-            "{} ({}) before torque went on; nothing was moved",
-            signal.verb(),
-            signal.name()
-        ));
-        return Ok(signal.exit_code());
+    if let Some(code) = stopped_before_torque(&stop) {
+        return Ok(code);
     }
     let mut armed = Armed {
         bus: &mut bus,
