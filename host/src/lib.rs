@@ -13,6 +13,7 @@ pub mod clock;
 pub mod csv_log;
 pub mod inspect;
 pub mod mock_bus;
+pub mod out_file;
 pub mod ports;
 pub mod progress;
 pub mod reach;

@@ -452,6 +452,7 @@ fn cases() -> Vec<Case> {
         case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--clip", ""], 2, "--clip '': a clip name is 1 to 31 bytes").arm_bus().untouched(),
         case(&["teach", "{arm}", "--port", "{port}", "--out", "{arm}"], 2, "openmanipulator-x.toml exists; give --force to replace it").arm_bus().untouched(),
         case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}"], 2, "is a directory; name a file").arm_bus().untouched(),
+        case(&["teach", "{arm}", "--port", "{port}", "--out", "/dev/null", "--force"], 2, "/dev/null is not a regular file (a device, a pipe or a socket)").arm_bus().untouched(),
         case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/no/such/t.toml"], 2, "cannot write").arm_bus().untouched(),
         case(&["teach", "{arm}", "--port", "{port}", "--out", "{dir}/t1.toml", "--on-exit", "explode"], 2, "invalid value 'explode' for '--on-exit <ON_EXIT>'").arm_bus().untouched(),
         case(&["teach", "{arm}", "--port", "/dev/null", "--out", "{dir}/t1.toml"], 2, "/dev/null is not a serial port"),
@@ -480,6 +481,7 @@ fn cases() -> Vec<Case> {
         case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--tolerance", "91"], 2, "--tolerance 91 degrees is out of range").arm_bus().untouched(),
         case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--samples", "{dir}/r1.toml"], 2, "r1.toml: name a file other than the rig and --out").arm_bus().untouched(),
         case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--samples", "{dir}"], 2, "is a directory; name a file").arm_bus().untouched(),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--samples", "/dev/null", "--force"], 2, "/dev/null is not a regular file").arm_bus().untouched(),
         case(&["record", "{arm}", "--port", "{port}", "--out", "{arm}"], 2, "exists; give --force").arm_bus().untouched(),
         case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r1.toml", "--clip", "reach"], 2, "--clip 'reach': the rig has a clip of that name already").arm_bus().untouched(),
         case(&["record", "{rig}", "--port", "{port}", "--out", "{dir}/r1.toml", "--clip", "k"], 2, "--clip 'k': the rig has a key pose 'k_1' already, and the recorded key poses are named k_1, k_2")

@@ -68,7 +68,7 @@ fn import_writes_a_rig_and_keeps_an_existing_file_without_force() {
     let o = import(&koch_urdf(), &out, &[]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("exists; pass --force"),
+        stderr(&o).contains("koch.toml exists; give --force to replace it"),
         "{}",
         stderr(&o)
     );
@@ -79,6 +79,50 @@ fn import_writes_a_rig_and_keeps_an_existing_file_without_force() {
     assert_eq!(std::fs::read_to_string(&out).unwrap(), first);
     let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
     assert_eq!(left.len(), 1, "{left:?}");
+}
+
+/// Where the rig cannot go is bad input (exit 2), found before the URDF is read, and
+/// `--force` never puts a plain file in place of a device, a directory or the URDF itself.
+#[test]
+fn an_output_that_is_not_a_file_to_replace_is_refused() {
+    let dir = scratch("outputs");
+    let copy = dir.join("koch.urdf");
+    std::fs::copy(koch_urdf(), &copy).unwrap();
+    let link = dir.join("null.toml");
+    std::os::unix::fs::symlink("/dev/null", &link).unwrap();
+    let missing = dir.join("no/such/koch.toml");
+    let cases: [(&Path, &Path, &str); 6] = [
+        (
+            &copy,
+            Path::new("/dev/null"),
+            "/dev/null is not a regular file",
+        ),
+        (&copy, &link, "null.toml is not a regular file"),
+        (&copy, &dir, "is a directory; name a file"),
+        (&copy, &copy, "is the URDF being imported"),
+        (&copy, &missing, "cannot write"),
+        // The output's refusal comes first, before the missing URDF's.
+        (&dir.join("absent.urdf"), &dir, "is a directory"),
+    ];
+    for (urdf, out, words) in cases {
+        let o = import(urdf, out, &["--force"]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "--out {}: {err}", out.display());
+        assert!(err.contains(words), "--out {}: {err}", out.display());
+        assert_eq!(err.lines().count(), 1, "one message: {err}");
+    }
+    let null = std::fs::metadata("/dev/null").unwrap();
+    assert!(!null.is_file(), "/dev/null is still a device");
+    assert_eq!(
+        std::fs::read(&copy).unwrap(),
+        std::fs::read(koch_urdf()).unwrap()
+    );
+    let mut left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["koch.urdf", "null.toml"], "no temporary file stays");
 }
 
 #[test]
@@ -421,10 +465,12 @@ fn malformed_urdfs_exit_2_naming_the_place_and_the_joint() {
     }
     // An element's place is given as line and column: j2's <origin> is on line 14.
     let file = dir.join("bad6.urdf");
+    let out = dir.join("placed.toml");
     let o = armature()
         .args(["import", "urdf"])
         .arg(&file)
-        .args(["--out", "/dev/null/x.toml"])
+        .arg("--out")
+        .arg(&out)
         .output()
         .unwrap();
     assert!(
@@ -432,6 +478,7 @@ fn malformed_urdfs_exit_2_naming_the_place_and_the_joint() {
         "{}",
         stderr(&o)
     );
+    assert!(!out.exists());
 }
 
 #[test]

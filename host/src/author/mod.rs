@@ -12,13 +12,13 @@
 //! servo's goal to where it stands and turns torque on, so the arm neither falls nor jumps;
 //! `release` leaves it limp.
 //!
-//! The file is written after the exit policy, whole or not at all (see [`out`]), and only
-//! the file `--out` names: the input rig is never touched unless `--out` is it.
+//! The file is written after the exit policy, whole or not at all (see
+//! [`out_file`](crate::out_file)), and only the file `--out` names: the input rig is never
+//! touched unless `--out` is it.
 
 pub mod append;
-pub mod out;
 
-pub use out::{OutError, OutFile};
+pub use crate::out_file::{OutError, OutFile};
 
 use crate::bus::BusError;
 use crate::rig::{Rig, MAX_CLIPS, MAX_KEYFRAMES, MAX_POSES};

@@ -4,8 +4,9 @@
 
 use crate::{note, out, Failure};
 use armature::cli;
+use armature::out_file::OutFile;
 
-/// `armature import urdf`: the rig written through a temporary file, then a summary.
+/// `armature import urdf`: the rig written whole through a temporary file ([`OutFile`]), then a summary.
 pub(crate) fn import(a: cli::ImportCommand) -> Result<u8, Failure> {
     use armature::urdf::{self, ImportError, ImportOptions};
     let cli::ImportCommand::Urdf(a) = a;
@@ -16,8 +17,16 @@ pub(crate) fn import(a: cli::ImportCommand) -> Result<u8, Failure> {
             Failure::run(e)
         }
     };
-    if !a.force && a.out.exists() {
-        return Err(fail(ImportError::Exists(a.out.clone())));
+    // Where the rig goes is checked before the URDF is read: a refusal there is quicker
+    // to act on than the URDF's mistakes, and a URDF is not overwritten by its own import.
+    let target = OutFile::prepare(&a.out, a.force)
+        .map_err(ImportError::from)
+        .map_err(fail)?;
+    if target.is(&a.urdf) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--out {} is the URDF being imported; name another file",
+            a.out.display()
+        )));
     }
     let servos = a
         .servos
@@ -32,7 +41,10 @@ pub(crate) fn import(a: cli::ImportCommand) -> Result<u8, Failure> {
         name: a.name.clone(),
     };
     let imported = urdf::import_file(&a.urdf, &opts).map_err(fail)?;
-    urdf::write_rig(&a.out, &imported.text, a.force).map_err(fail)?;
+    target
+        .commit(&imported.text)
+        .map_err(ImportError::from)
+        .map_err(fail)?;
     let kinds: Vec<String> = imported
         .kinds
         .iter()

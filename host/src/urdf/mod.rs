@@ -19,6 +19,7 @@ pub mod parse;
 pub mod tree;
 mod write;
 
+use crate::out_file::OutError;
 use crate::rig::{Rig, MAX_JOINTS};
 use armature_core::dynamixel::control_table::{Model, MODELS};
 use armature_core::dynamixel::ServoId;
@@ -29,7 +30,6 @@ use parse::{Joint, Kind, Place};
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use write::shown;
-pub use write::write_rig;
 
 /// Largest URDF file read, bytes: far beyond any real robot's.
 pub const MAX_FILE_BYTES: u64 = 64 << 20;
@@ -59,17 +59,9 @@ pub enum ImportError {
     /// An option (`--servo`, `--root`, `--tip`) cannot be used with this URDF.
     #[error("{0}")]
     Option(String),
-    /// The output exists and `--force` was not given.
-    #[error("{}: the file exists; pass --force to replace it", .0.display())]
-    Exists(PathBuf),
-    /// The rig file could not be written.
-    #[error("cannot write {}", path.display())]
-    Write {
-        /// The file.
-        path: PathBuf,
-        /// What the system said.
-        source: std::io::Error,
-    },
+    /// The rig file cannot go where `--out` says, or could not be written there.
+    #[error(transparent)]
+    Out(#[from] OutError),
     /// The rig the importer wrote does not load: a bug in the importer.
     #[error("the imported rig does not load (an importer bug; please report it): {0}")]
     SelfCheck(String),
@@ -91,7 +83,10 @@ impl ImportError {
     /// True when the input (the URDF, an option, an existing output) is to blame, which the
     /// command line answers with exit code 2.
     pub fn is_input(&self) -> bool {
-        !matches!(self, ImportError::Write { .. } | ImportError::SelfCheck(_))
+        !matches!(
+            self,
+            ImportError::Out(OutError::Write { .. }) | ImportError::SelfCheck(_)
+        )
     }
 }
 

@@ -1,16 +1,16 @@
 //! Writing the rig file: a header that says where it came from and how to pose it, one
 //! commented `[[joints]]` table per rig joint (the URDF's type, links, axis, limits and
 //! origin beside the rig's values, and how its frame is turned where it is), the
-//! `[[servos]]` tables, and the write itself, through a temporary file renamed into place.
+//! `[[servos]]` tables. The command writes the text whole through
+//! [`OutFile`](crate::out_file::OutFile).
 
 use super::frames::{self, angle_axis, Planned, M3, V3};
 use super::parse::Kind;
-use super::{ImportError, ImportOptions, Node, ServoRequest};
+use super::{ImportOptions, Node, ServoRequest};
 use armature_core::pose::EulerOrder;
 use std::collections::HashMap;
 use std::fmt::Write as _;
-use std::io::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A name for a comment: as it is, or quoted and escaped when it holds a control
 /// character (a newline in a name must not end the comment).
@@ -334,56 +334,6 @@ fn write_pose(t: &mut String, p: &Planned) {
     }
     if let Some(c) = p.channel {
         let _ = writeln!(t, "channels = [\"{}\"]", c.name());
-    }
-}
-
-/// Writes `text` to `out` through a temporary file in the same directory, renamed into
-/// place, so that a reader never sees half a rig; refuses an existing `out` unless `force`.
-pub fn write_rig(out: &Path, text: &str, force: bool) -> Result<(), ImportError> {
-    let werr = |source| ImportError::Write {
-        path: out.to_path_buf(),
-        source,
-    };
-    if !force && out.exists() {
-        return Err(ImportError::Exists(out.to_path_buf()));
-    }
-    let dir = match out.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let stem = out
-        .file_name()
-        .map_or_else(|| "rig".into(), |f| f.to_string_lossy().into_owned());
-    let tmp = dir.join(format!(".{stem}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)?;
-        f.write_all(text.as_bytes())?;
-        f.sync_all()?;
-        drop(f);
-        if force {
-            return std::fs::rename(&tmp, out);
-        }
-        // A hard link never replaces a file, so a rig that appeared meanwhile is kept; where
-        // links are not to be had, the check above stands.
-        match std::fs::hard_link(&tmp, out) {
-            Ok(()) => std::fs::remove_file(&tmp),
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(e),
-            Err(_) => std::fs::rename(&tmp, out),
-        }
-    })();
-    match result {
-        Ok(()) => Ok(()),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            if e.kind() == std::io::ErrorKind::AlreadyExists && out.exists() {
-                Err(ImportError::Exists(out.to_path_buf()))
-            } else {
-                Err(werr(e))
-            }
-        }
     }
 }
 

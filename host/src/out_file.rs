@@ -1,12 +1,16 @@
-//! Writing an output file whole or not at all: the text goes to a temporary file beside
-//! the target, is flushed to disk, and only then takes the target's name, so a crash, a
-//! full disk or a signal never leaves half a rig. The temporary file is made when the
-//! command starts, which also proves the directory writable before any servo is touched.
+//! Writing an output file whole or not at all, for every command that writes a rig file
+//! (`teach`, `record`, `import urdf`) or record's samples: the text goes to a temporary file
+//! beside the target, is flushed to disk, and only then takes the target's name, so a crash,
+//! a full disk or a signal never leaves half a rig. The temporary file is made when the
+//! command starts, which also proves the directory writable before any servo is touched or
+//! any input is read.
 //!
 //! An existing target is refused unless `--force`; without it the new file takes the name
 //! by a hard link, which fails if someone made the file meanwhile, rather than a rename,
 //! which would replace it. A target that is a symbolic link is written through: the file it
-//! points to changes and the link stays.
+//! points to changes and the link stays. A target that is not a regular file (a device such
+//! as `/dev/null`, a pipe, a socket) is refused even with `--force`: the rename would put a
+//! plain file in its place, which for a device under `/dev` breaks every program using it.
 
 use std::fs::{File, OpenOptions};
 use std::io::{self, Write as _};
@@ -22,6 +26,9 @@ pub enum OutError {
     /// The target is a directory.
     #[error("{0} is a directory; name a file")]
     Directory(PathBuf),
+    /// The target exists and is not a regular file: a device, a pipe or a socket.
+    #[error("{0} is not a regular file (a device, a pipe or a socket); name a file")]
+    NotAFile(PathBuf),
     /// The temporary file beside the target could not be made.
     #[error("cannot write {path}")]
     Create {
@@ -53,11 +60,17 @@ pub struct OutFile {
 }
 
 impl OutFile {
-    /// Checks `path` (refused if it exists without `force`, or is a directory) and makes
-    /// the temporary file beside it.
+    /// Checks `path` (refused if it exists without `force`, or is a directory, or is not a
+    /// regular file) and makes the temporary file beside it.
     pub fn prepare(path: &Path, force: bool) -> Result<OutFile, OutError> {
-        if path.is_dir() {
-            return Err(OutError::Directory(path.to_path_buf()));
+        // Through links: what a link names is what would be replaced.
+        if let Ok(meta) = path.metadata() {
+            if meta.is_dir() {
+                return Err(OutError::Directory(path.to_path_buf()));
+            }
+            if !meta.is_file() {
+                return Err(OutError::NotAFile(path.to_path_buf()));
+            }
         }
         let exists = path.symlink_metadata().is_ok();
         if exists && !force {
@@ -211,5 +224,26 @@ mod tests {
             OutFile::prepare(&d.join("no/such/dir.toml"), false),
             Err(OutError::Create { .. })
         ));
+    }
+
+    #[test]
+    fn a_device_is_never_replaced_even_with_force() {
+        let d = dir("device");
+        let link = d.join("null.toml");
+        std::os::unix::fs::symlink("/dev/null", &link).unwrap();
+        for (p, force) in [
+            (Path::new("/dev/null"), true),
+            (Path::new("/dev/null"), false),
+            (link.as_path(), true),
+        ] {
+            assert!(
+                matches!(OutFile::prepare(p, force), Err(OutError::NotAFile(_))),
+                "{} (force {force})",
+                p.display()
+            );
+        }
+        let meta = std::fs::metadata("/dev/null").unwrap();
+        assert!(!meta.is_file(), "/dev/null is still a device");
+        assert_eq!(leftovers(&d), ["null.toml"]);
     }
 }
