@@ -76,11 +76,7 @@ impl OpenBuses {
                 "the rig has {} buses ({}); one --port cannot name them: give each its `port` \
                  in the rig's [[buses]], or none for virtual buses",
                 rig.buses.len(),
-                rig.buses
-                    .iter()
-                    .map(|b| format!("'{}'", b.name))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                crate::virtual_bus::bus_names(rig)
             )));
         }
         let mut buses = Vec::with_capacity(rig.buses.len());

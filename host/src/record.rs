@@ -135,7 +135,7 @@ impl Plan {
                 num(a.tolerance)
             )));
         }
-        let setup = Setup::new(&a.arm, &a.clip)?;
+        let setup = Setup::new(&a.arm, &a.clip, "record")?;
         let prefix = format!("{}_", a.clip);
         if let Some(taken) = setup.rig.pose_names.iter().find(|n| {
             n.strip_prefix(&prefix)

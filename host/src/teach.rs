@@ -84,7 +84,7 @@ impl Plan {
     /// Checks everything that needs no bus (see [`Setup::new`]).
     pub fn new(a: TeachArgs) -> Result<Plan, AuthorError> {
         let duration_s = check_keyframe_duration(a.duration)?;
-        let setup = Setup::new(&a.arm, &a.clip)?;
+        let setup = Setup::new(&a.arm, &a.clip, "teach")?;
         Ok(Plan { setup, duration_s })
     }
 

@@ -21,6 +21,32 @@ pub enum OpenError {
     Buses(String),
 }
 
+/// The rig's bus names, quoted and joined for a message: `'legs', 'arms'`.
+pub fn bus_names(rig: &Rig) -> String {
+    rig.buses
+        .iter()
+        .map(|b| format!("'{}'", b.name))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Refuses a rig wired to several buses for a command that drives one port (`torque`,
+/// `reach`, `view`, `teach` and `record` with `--port`): the servos on the other wires
+/// would not answer, and the buses' own ports and rates would be ignored. Only `play`
+/// drives several buses. A virtual bus (no port) holds every servo, so it is not refused.
+pub fn one_bus(rig: &Rig, command: &str) -> Result<(), OpenError> {
+    if rig.buses.len() <= 1 {
+        return Ok(());
+    }
+    Err(OpenError::Buses(format!(
+        "{command} drives one bus, and the rig has {} ({}): the servos on the other wires \
+         would not answer. Give it a rig file with one bus for the port its servos are on \
+         (only play drives several buses)",
+        rig.buses.len(),
+        bus_names(rig)
+    )))
+}
+
 /// A virtual bus with exactly the servos (IDs and models) `rig` names, at `baud`.
 pub fn config_for(rig: &Rig, baud: u32) -> BusConfig {
     let all: Vec<usize> = (0..rig.servo_map.len()).collect();

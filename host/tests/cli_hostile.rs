@@ -158,6 +158,23 @@ fn overflowing_rig() -> String {
     .replace("translate = [1, 0, 0]", "translate = [3e38, 0, 0]")
 }
 
+/// Servo 1 on bus x (joint a) and servo 2 on bus y (joint b), and a clip: a rig wired to
+/// two ports.
+fn two_bus_rig() -> String {
+    let servo = |id: u8, joint: &str, channel: &str, bus: &str| {
+        format!(
+            "{{ id = {id}, model = \"XM430-W350\", joint = \"{joint}\", channel = \"{channel}\", \
+             zero_tick_angle = -180, min = -90, max = 90, bus = \"{bus}\" }}"
+        )
+    };
+    small_rig(&format!(
+        "buses = [{{ name = \"x\" }}, {{ name = \"y\" }}]\nservos = [{}, {}]\n{}",
+        servo(1, "a", "rotate_z", "x"),
+        servo(2, "b", "rotate_y", "y"),
+        clip("{ pose = \"k\", duration = 1 }")
+    ))
+}
+
 fn clip(keyframes: &str) -> String {
     format!("[[clips]]\nname = \"c\"\nkeyframes = [{keyframes}]\n")
 }
@@ -383,6 +400,16 @@ fn cases() -> Vec<Case> {
         case(&["torque", "on", "{rig}", "--sim"], 2, "the rig has no servos to drive (add [[servos]] to it)").rig(small_rig("")),
         case(&["torque", "on", "{arm}", "--sim"], 0, "a throw-away virtual bus").stdout(),
         case(&["torque", "on", "{arm}", "--port", "{port}"], 0, "servo 15: torque on").stdout().arm_bus().all_torque(1),
+        // A rig on two buses: one --port cannot drive both, so every command that takes one
+        // refuses it before the port opens (play drives the rig's own ports, or a virtual bus
+        // each).
+        case(&["play", "{rig}", "--port", "{port}"], 2, "the rig has 2 buses ('x', 'y'); one --port cannot name them").rig(two_bus_rig()).bus_of(&[1, 2], "", Before::Nothing).untouched(),
+        case(&["torque", "on", "{rig}", "--port", "{port}"], 2, "torque drives one bus, and the rig has 2 ('x', 'y')").rig(two_bus_rig()).bus_of(&[1, 2], "", Before::Nothing).untouched(),
+        case(&["reach", "{rig}", "--effector", "b", "--to", "0,1,0", "--port", "{port}"], 2, "reach --port drives one bus, and the rig has 2").rig(two_bus_rig()).bus_of(&[1, 2], "", Before::Nothing).untouched(),
+        case(&["teach", "{rig}", "--port", "{port}", "--out", "{dir}/t2.toml"], 2, "teach drives one bus, and the rig has 2 ('x', 'y')").rig(two_bus_rig()).bus_of(&[1, 2], "", Before::Nothing).untouched(),
+        case(&["record", "{rig}", "--port", "{port}", "--out", "{dir}/r2.toml"], 2, "record drives one bus").rig(two_bus_rig()).bus_of(&[1, 2], "", Before::Nothing).untouched(),
+        case(&["torque", "off", "{rig}", "--sim"], 0, "servo 2: torque off").rig(two_bus_rig()).stdout(),
+        case(&["play", "{rig}"], 0, "2 servos answered").rig(two_bus_rig()).stdout(),
         case(&["torque", "off", "{arm}", "--port", "{port}"], 0, "servo 15: torque off")
             .stdout()
             .bus_of(&ARM_IDS, "", Before::TorqueOn)

@@ -166,8 +166,9 @@ fn check_clip_name(rig: &Rig, name: &str) -> Result<(), AuthorError> {
 
 impl Setup {
     /// Loads the rig and checks everything that needs no bus; makes the output's temporary
-    /// file. `extra` output files (record's samples) are prepared by the caller.
-    pub fn new(a: &ArmArgs, clip: &str) -> Result<Setup, AuthorError> {
+    /// file. `extra` output files (record's samples) are prepared by the caller. `command`
+    /// names the command in messages.
+    pub fn new(a: &ArmArgs, clip: &str, command: &str) -> Result<Setup, AuthorError> {
         let rig_text = std::fs::read_to_string(&a.rig).map_err(|source| {
             AuthorError::input(crate::rig::RigError::Io {
                 path: a.rig.clone(),
@@ -181,6 +182,7 @@ impl Setup {
                 a.rig.display()
             )));
         }
+        crate::virtual_bus::one_bus(&rig, command).map_err(AuthorError::input)?;
         let ids = rig.servo_ids();
         let chosen = match &a.servos {
             None => vec![true; ids.len()],

@@ -116,6 +116,7 @@ pub(crate) fn reach(a: cli::ReachArgs) -> Result<u8, Failure> {
     let stop = Stop::on_signals()
         .map_err(|e| Failure::run(anyhow::Error::new(e).context("cannot handle signals")))?;
     let baud = a.baud.unwrap_or(rig.baud);
+    virtual_bus::one_bus(&rig, "reach --port").map_err(Failure::open)?;
     let (mut bus, virt) =
         virtual_bus::open(&rig, Some(port.as_path()), baud).map_err(Failure::open)?;
     let present = stream::check_servos(&mut bus, &rig).map_err(Failure::run)?;

@@ -90,6 +90,9 @@ pub(crate) fn torque(a: cli::TorqueArgs) -> Result<u8, Failure> {
             "torque needs --port PATH (or --sim for a throw-away virtual bus)"
         )));
     }
+    if port.is_some() {
+        virtual_bus::one_bus(&rig, "torque").map_err(Failure::open)?;
+    }
     let (mut bus, virt) = virtual_bus::open(&rig, port, baud).map_err(Failure::open)?;
     if virt.is_some() {
         out(&format!(

@@ -33,6 +33,9 @@ pub(crate) fn view(a: cli::ViewArgs) -> Result<u8, Failure> {
     let end = if a.port.is_none() && !a.sim {
         view::run_view(&rig, opts).map_err(Failure::run)?
     } else {
+        if a.port.is_some() {
+            virtual_bus::one_bus(&rig, "view").map_err(Failure::open)?;
+        }
         let baud = a.baud.unwrap_or(rig.baud);
         let (mut bus, virt) =
             virtual_bus::open(&rig, a.port.as_deref(), baud).map_err(Failure::open)?;
