@@ -15,10 +15,10 @@ pub(crate) mod reach;
 pub(crate) mod servos;
 pub(crate) mod view;
 
-use crate::{note, Failure};
+use crate::Failure;
+use armature::author::stopped_before_torque;
 use armature::cli::ArgError;
 use armature::rig::Rig;
-use armature::signals::Stop;
 use std::path::Path;
 
 fn load_rig(path: &Path) -> Result<Rig, Failure> {
@@ -39,18 +39,6 @@ fn need_servos(rig: &Rig, path: &Path) -> Result<(), Failure> {
         )));
     }
     Ok(())
-}
-
-/// The exit code of a command that a signal ended while it checked the servos, before torque
-/// went on, after saying that nothing moved; `None` when no signal came.
-fn stopped_before_torque(stop: &Stop) -> Option<u8> {
-    let signal = stop.signal()?;
-    note(&format!(
-        "{} ({}) before torque went on; nothing was moved",
-        signal.verb(),
-        signal.name()
-    ));
-    Some(signal.exit_code())
 }
 
 /// The clip called `name`, or a message listing the ones there are.
