@@ -6,7 +6,7 @@
 //! - [`fixture`]: armature-core's convert, forward kinematics and four-phase update on the
 //!   built-in rigs;
 //! - [`floor`]: the same matrix products on bare arrays, the least work FK can be;
-//! - [`peer`] (feature `peer`): the `k` crate computing the same OpenManipulator-X chain;
+//! - `peer` (feature `peer`): the `k` crate computing the same OpenManipulator-X chain;
 //! - [`reach`]: task-space solves of the arm by armature-core and (feature `peer`) by k's
 //!   Jacobian IK solver, on one set of targets, judged by an independent model.
 

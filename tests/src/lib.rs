@@ -1,7 +1,7 @@
 //! `armature-tests` holds the fixtures that tests in several crates share, and end-to-end
 //! tests that cross crate lines (in `tests/`). The library is an independent reference for
-//! playback ([`reference`]: a rig file's numbers in plain `f64`, read with `toml` alone, not
-//! through the host or core), the checks of received goals against it ([`compare`]), and
+//! playback ([`reference`](mod@reference): a rig file's numbers in plain `f64`, read with
+//! `toml` alone, not through the host or core), the checks of received goals against it ([`compare`]), and
 //! one for URDF forward kinematics ([`urdf`]: the URDF spec's chain in `f64`, read with
 //! `roxmltree` alone, not through the host's importer), and the forward kinematics of a rig
 //! file in `f64` ([`fk`]: where a pose puts each joint). It
