@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 #[non_exhaustive]
 pub enum OutError {
     /// The target exists and `--force` was not given.
-    #[error("{0} exists; give --force to replace it (or another --out)")]
+    #[error("{0} exists; give --force to replace it, or name another file")]
     Exists(PathBuf),
     /// The target is a directory.
     #[error("{0} is a directory; name a file")]

@@ -147,14 +147,19 @@ impl Plan {
                 a.clip
             )));
         }
+        // Compared as files, not as spellings: `in.toml` and `./in.toml` are one rig, which
+        // --force must not turn into a CSV.
         let samples = match &a.samples {
-            Some(p) if setup.out.is(p) || p == &a.arm.rig => {
-                return Err(bad(format!(
-                    "--samples {}: name a file other than the rig and --out",
-                    p.display()
-                )))
+            Some(p) => {
+                let file = OutFile::prepare(p, a.arm.force)?;
+                if setup.out.is(p) || file.is(&a.arm.rig) {
+                    return Err(bad(format!(
+                        "--samples {}: name a file other than the rig and --out",
+                        p.display()
+                    )));
+                }
+                Some(file)
             }
-            Some(p) => Some(OutFile::prepare(p, a.arm.force)?),
             None => None,
         };
         Ok(Plan {

@@ -460,3 +460,79 @@ fn ctrl_c_during_a_recording_keeps_what_was_recorded() {
     assert_eq!(torque(&bus), vec![Some(1); 5]);
     holds_where_it_stands(&bus);
 }
+
+/// `--samples` naming the rig by another spelling (relative against absolute), with
+/// `--force`: refused before any port is opened, and the rig is left as it was.
+#[test]
+fn samples_never_replace_the_rig_however_it_is_spelled() {
+    let dir = std::env::temp_dir().join(format!("armature-samples-rig-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let rig = dir.join("in.toml");
+    std::fs::copy(rig_path(), &rig).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .current_dir(&dir)
+        .args([
+            "record",
+            "in.toml",
+            "--port",
+            "/dev/null",
+            "--out",
+            "out.toml",
+        ])
+        .arg("--samples")
+        .arg(&rig)
+        .arg("--force")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("name a file other than the rig and --out"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(&rig).unwrap(),
+        std::fs::read(rig_path()).unwrap()
+    );
+    let mut left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["in.toml"], "no temporary file stays");
+}
+
+/// Lines piped in at once, one of them not UTF-8: each is one capture (the bad byte shown
+/// as U+FFFD), and the lines after it are not lost.
+#[test]
+fn a_line_that_is_not_utf8_is_one_capture_not_the_end() {
+    let dir = common::scratch_dir("teach-bytes");
+    let bus = arm_bus(arm_config());
+    let out = dir.join("t.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .arg("teach")
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .arg("--out")
+        .arg(&out)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(b"one\n\xffx\ntwo\n")
+        .unwrap();
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    let rig = Rig::load(&out).unwrap();
+    let names: Vec<&str> = rig.pose_names.iter().map(String::as_str).collect();
+    let taught = &names[names.len() - 3..];
+    assert_eq!(taught, ["one", "\u{fffd}x", "two"], "{names:?}");
+}

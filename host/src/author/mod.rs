@@ -262,13 +262,17 @@ pub fn stdin_lines() -> Receiver<Line> {
             let stdin = std::io::stdin();
             let mut lock = stdin.lock();
             loop {
-                let mut line = String::new();
-                match lock.read_line(&mut line) {
+                // Bytes, not a String: a line that is not UTF-8 is one capture (its bad bytes
+                // shown as U+FFFD), not the end of input with the lines after it lost.
+                let mut line = Vec::new();
+                match lock.read_until(b'\n', &mut line) {
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
                     Ok(0) | Err(_) => {
                         let _ = tx.send(Line::End);
                         return;
                     }
                     Ok(_) => {
+                        let line = String::from_utf8_lossy(&line);
                         let text = line.trim_end_matches(['\n', '\r']).to_string();
                         if tx.send(Line::Text(text)).is_err() {
                             return;
