@@ -195,6 +195,12 @@ impl Plan {
             Some(d) => format!("for {} s", crate::rig::number(d)),
             None => "until Enter (or the end of input)".to_string(),
         };
+        let present = stream::check_servos(bus, rig).map_err(AuthorError::run)?;
+        let delays = stream::return_delays_us(bus, rig).map_err(AuthorError::run)?;
+        check_wire(ids.len(), self.setup.baud, self.rate_hz, &delays)?;
+        if let Some(code) = author::stopped_before_torque(stop) {
+            return Ok(code);
+        }
         say(
             io.out,
             &format!(
@@ -204,12 +210,6 @@ impl Plan {
                 crate::rig::number(self.rate_hz)
             ),
         )?;
-        let present = stream::check_servos(bus, rig).map_err(AuthorError::run)?;
-        let delays = stream::return_delays_us(bus, rig).map_err(AuthorError::run)?;
-        check_wire(ids.len(), self.setup.baud, self.rate_hz, &delays)?;
-        if let Some(code) = author::stopped_before_torque(stop) {
-            return Ok(code);
-        }
         let mut limp = Limp::let_go(bus, rig, &self.setup.chosen, &present, self.setup.on_exit)?;
         let (samples, end) = self.sample(limp.bus(), stop, clock, &mut io);
         let report = limp.finish();

@@ -60,7 +60,7 @@ pub use frames::planned_frames;
 pub use lanes::{stream, stream_buses};
 pub use preflight::{
     check_servos, check_servos_in, enable_torque, enable_torque_of, outside_limits,
-    return_delays_us, return_delays_us_of,
+    outside_limits_refused, return_delays_us, return_delays_us_of,
 };
 pub use wire::{check_wire, frame_bytes, frame_wire_time};
 
@@ -127,7 +127,7 @@ pub enum StreamError {
     #[error("servos not found on the bus: {} (check power, wiring, IDs and baud rate; `armature scan` lists what answers)", list_ids(.0))]
     Missing(Vec<ServoId>),
     /// A servo is of another model than the rig says.
-    #[error("servo {id}: the rig says {expected}, the servo reports model number {found}")]
+    #[error("servo {id}: the rig says {expected}, the servo reports model number {found}{}", model_name(*.found))]
     WrongModel {
         /// The servo.
         id: ServoId,
@@ -179,6 +179,12 @@ pub enum StreamError {
     /// A frame is shorter than the time the bus needs on the wire for it.
     #[error("{0}")]
     TooFastForTheWire(String),
+}
+
+/// ` (an XL430-W250)` for a model number armature knows, nothing for another.
+fn model_name(number: u16) -> String {
+    use armature_core::dynamixel::control_table::{Model, ModelNumber};
+    Model::from_number(ModelNumber(number)).map_or(String::new(), |m| format!(" (an {})", m.name))
 }
 
 fn list_ids(ids: &[ServoId]) -> String {

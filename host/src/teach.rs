@@ -118,6 +118,11 @@ impl Plan {
         } else {
             format!("; {held} hold where they stand")
         };
+        // Said once every servo has answered: a refusal must not follow "go limp".
+        let present = stream::check_servos(bus, rig).map_err(AuthorError::run)?;
+        if let Some(code) = author::stopped_before_torque(stop) {
+            return Ok(code);
+        }
         say(
             io.out,
             &format!(
@@ -129,10 +134,6 @@ impl Plan {
                 list(true)
             ),
         )?;
-        let present = stream::check_servos(bus, rig).map_err(AuthorError::run)?;
-        if let Some(code) = author::stopped_before_torque(stop) {
-            return Ok(code);
-        }
         let mut limp = Limp::let_go(bus, rig, &setup.chosen, &present, setup.on_exit)?;
         let mut taken: HashSet<String> = rig.pose_names.iter().cloned().collect();
         let mut poses = Vec::new();

@@ -226,7 +226,7 @@ fn wrong_model_is_refused() {
     assert_eq!(out.status.code(), Some(1), "{}", text(&out));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("servo 15: the rig says XM430-W350, the servo reports model number 1060"),
+        err.contains("servo 15: the rig says XM430-W350, the servo reports model number 1060 (an XL430-W250)"),
         "{err}"
     );
 }

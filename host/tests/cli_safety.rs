@@ -111,6 +111,8 @@ fn refuse_outside_limits_moves_nothing() {
         err.contains("--refuse-outside-limits: nothing was moved"),
         "{err}"
     );
+    // Refused, so not eased in: the message does not say it will be.
+    assert!(!err.contains("easing in"), "{err}");
     assert!(ARM_IDS
         .iter()
         .all(|&i| bus.goal_positions(id(i)).is_empty()));

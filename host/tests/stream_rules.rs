@@ -277,7 +277,7 @@ fn the_wrong_servos_or_modes_are_refused_before_anything_is_written() {
         (Box::new(|s| s[2].silent = true), "servos not found on the bus: 13"),
         (
             Box::new(|s| s[4].model = armature_core::dynamixel::control_table::ModelNumber(1060)),
-            "servo 15: the rig says XM430-W350, the servo reports model number 1060",
+            "servo 15: the rig says XM430-W350, the servo reports model number 1060 (an XL430-W250)",
         ),
         (
             Box::new(|s| s[1].mode = 4),

@@ -62,7 +62,8 @@ pub(crate) fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
         .map_err(Failure::input)?;
     let outside = stream::outside_limits(&rig, &present).map_err(Failure::run)?;
     if a.refuse_outside_limits && !outside.is_empty() {
-        return Err(Failure::run(stream::StreamError::OutsideLimits(outside)));
+        let refused = stream::outside_limits_refused(&rig, &present).map_err(Failure::run)?;
+        return Err(Failure::run(stream::StreamError::OutsideLimits(refused)));
     }
     for line in &outside {
         note(line);

@@ -63,6 +63,20 @@ pub fn check_servos_in(
 /// One line per servo that stands outside its joint limits, saying how it will be brought
 /// in (empty when all are inside).
 pub fn outside_limits(rig: &Rig, present: &[Ticks]) -> Result<Vec<String>, StreamError> {
+    outside_limits_as(rig, present, true)
+}
+
+/// The lines of [`outside_limits`] for a refusal (`--refuse-outside-limits`): where each
+/// servo stands, without how it would have been brought in, since it will not be.
+pub fn outside_limits_refused(rig: &Rig, present: &[Ticks]) -> Result<Vec<String>, StreamError> {
+    outside_limits_as(rig, present, false)
+}
+
+fn outside_limits_as(
+    rig: &Rig,
+    present: &[Ticks],
+    with_rate: bool,
+) -> Result<Vec<String>, StreamError> {
     let mut stage = GoalStage::new(rig.max_step_ticks);
     stage.start(&rig.servo_map, present)?;
     Ok(stage
@@ -73,11 +87,12 @@ pub fn outside_limits(rig: &Rig, present: &[Ticks]) -> Result<Vec<String>, Strea
                 .node(o.spec.joint())
                 .map_or("?", |n| n.name.as_str());
             let rate = match rig.max_step_ticks {
-                Some(step) => format!("easing in at {step} ticks per frame"),
-                None => "moving there in one frame (the rig sets no max_step_ticks)".to_string(),
+                _ if !with_rate => String::new(),
+                Some(step) => format!(": easing in at {step} ticks per frame"),
+                None => ": moving there in one frame (the rig sets no max_step_ticks)".to_string(),
             };
             format!(
-                "servo {} starts outside {joint}'s limits (tick {}, limits {}..{}): {rate}",
+                "servo {} starts outside {joint}'s limits (tick {}, limits {}..{}){rate}",
                 o.spec.id(),
                 o.present,
                 o.limits.min,
