@@ -180,9 +180,29 @@ impl OpenBuses {
 
     /// [`stream::check_servos`] on every bus: the present positions in map order.
     pub fn check_servos(&mut self, rig: &Rig) -> Result<Vec<Ticks>, StreamError> {
+        self.check_servos_as(rig, None)
+    }
+
+    /// [`OpenBuses::check_servos`], given up at a signal ([`stream::check_servos_until`]).
+    pub fn check_servos_until(
+        &mut self,
+        rig: &Rig,
+        stop: &Stop,
+    ) -> Result<Vec<Ticks>, StreamError> {
+        self.check_servos_as(rig, Some(stop))
+    }
+
+    fn check_servos_as(
+        &mut self,
+        rig: &Rig,
+        stop: Option<&Stop>,
+    ) -> Result<Vec<Ticks>, StreamError> {
         let mut present = vec![Ticks::CENTER; rig.servo_map.len()];
         for (bus, servos) in self.buses.iter_mut().zip(&self.split) {
-            let on_bus = stream::check_servos_in(bus, rig, servos)?;
+            let on_bus = match stop {
+                Some(stop) => stream::check_servos_in_until(bus, rig, servos, stop)?,
+                None => stream::check_servos_in(bus, rig, servos)?,
+            };
             for (&i, t) in servos.iter().zip(on_bus) {
                 if let Some(slot) = present.get_mut(i) {
                     *slot = t;

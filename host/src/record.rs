@@ -22,7 +22,7 @@ use crate::author::{
 };
 use crate::clock::Clock;
 use crate::signals::{Signal, Stop};
-use crate::stream::{self, Bus};
+use crate::stream::{self, Bus, StreamError};
 use armature_core::dynamixel::bus::{Micros, Reading};
 use armature_core::reduce::{self, Motion, ReduceError};
 use armature_core::servo::Ticks;
@@ -195,7 +195,10 @@ impl Plan {
             Some(d) => format!("for {} s", crate::rig::number(d)),
             None => "until Enter (or the end of input)".to_string(),
         };
-        let present = stream::check_servos(bus, rig).map_err(AuthorError::run)?;
+        let present = match stream::check_servos_until(bus, rig, stop) {
+            Err(StreamError::Interrupted(_)) => return Ok(author::interrupted_check(stop)),
+            r => r.map_err(AuthorError::run)?,
+        };
         let delays = stream::return_delays_us(bus, rig).map_err(AuthorError::run)?;
         check_wire(ids.len(), self.setup.baud, self.rate_hz, &delays)?;
         if let Some(code) = author::stopped_before_torque(stop) {

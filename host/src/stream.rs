@@ -59,8 +59,9 @@ pub use exit_policy::{
 pub use frames::planned_frames;
 pub use lanes::{stream, stream_buses};
 pub use preflight::{
-    check_servos, check_servos_in, enable_torque, enable_torque_of, outside_limits,
-    outside_limits_refused, return_delays_us, return_delays_us_of,
+    check_servos, check_servos_in, check_servos_in_until, check_servos_until, enable_torque,
+    enable_torque_of, outside_limits, outside_limits_refused, return_delays_us,
+    return_delays_us_of,
 };
 pub use wire::{check_wire, frame_bytes, frame_wire_time};
 
@@ -123,6 +124,9 @@ pub struct PlayOptions {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum StreamError {
+    /// A signal came while the servos were being checked, before torque changed.
+    #[error("{} ({}) while the servos were checked; nothing was moved", .0.verb(), .0.name())]
+    Interrupted(Signal),
     /// Servos named by the rig did not answer.
     #[error("servos not found on the bus: {} (check power, wiring, IDs and baud rate; `armature scan` lists what answers)", list_ids(.0))]
     Missing(Vec<ServoId>),

@@ -18,7 +18,7 @@ use crate::author::{
     Setup, READ_WAIT,
 };
 use crate::signals::{Signal, Stop};
-use crate::stream::{self, Bus};
+use crate::stream::{self, Bus, StreamError};
 use std::collections::HashSet;
 use std::path::Path;
 use std::sync::mpsc::{RecvTimeoutError, TryRecvError};
@@ -119,7 +119,10 @@ impl Plan {
             format!("; {held} hold where they stand")
         };
         // Said once every servo has answered: a refusal must not follow "go limp".
-        let present = stream::check_servos(bus, rig).map_err(AuthorError::run)?;
+        let present = match stream::check_servos_until(bus, rig, stop) {
+            Err(StreamError::Interrupted(_)) => return Ok(author::interrupted_check(stop)),
+            r => r.map_err(AuthorError::run)?,
+        };
         if let Some(code) = author::stopped_before_torque(stop) {
             return Ok(code);
         }

@@ -334,3 +334,49 @@ fn a_closed_output_after_torque_on_runs_the_exit_policy() {
         );
     }
 }
+
+/// A signal while the servos are pinged (here the humanoid's 46, none of them on the bus,
+/// each ping waiting out its timeout and retries: half a minute in all) ends the command
+/// with the signal's own code before any torque changes, not after the last ping.
+#[test]
+fn a_signal_during_the_servo_check_ends_it_with_the_signals_code() {
+    let humanoid = Path::new(env!("CARGO_MANIFEST_DIR")).join("../rigs/humanoid.toml");
+    for (signal, code, words) in [
+        ("-INT", 130, "interrupted (SIGINT)"),
+        ("-TERM", 143, "terminated (SIGTERM)"),
+        ("-HUP", 129, "hung up (SIGHUP)"),
+    ] {
+        let bus = VirtualBus::start(BusConfig::new(&[200], &XM430_W350).unwrap()).unwrap();
+        let mut child = armature()
+            .arg("play")
+            .arg(&humanoid)
+            .arg("--port")
+            .arg(bus.path())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+        let first = lines.next().expect("play said nothing").unwrap();
+        assert!(first.contains("playing clip"), "{first}");
+        // The signal handlers are in place before that line; the pings follow it.
+        assert!(Command::new("kill")
+            .arg(signal)
+            .arg(child.id().to_string())
+            .status()
+            .unwrap()
+            .success());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{signal}: {err}");
+        assert!(
+            err.contains(&format!("{words} before torque changed; nothing was moved")),
+            "{signal}: {err}"
+        );
+        assert!(
+            !err.contains("not found"),
+            "{signal}: the check ran on: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{signal}: one message: {err}");
+    }
+}

@@ -491,6 +491,12 @@ pub fn conclude(
     })
 }
 
+/// The exit code of a command whose servo check a signal cut short (said, as
+/// [`stopped_before_torque`] says it).
+pub fn interrupted_check(stop: &Stop) -> u8 {
+    stopped_before_torque(stop).unwrap_or(1)
+}
+
 /// The exit code of a signal that came before any torque changed, if one did (said).
 pub fn stopped_before_torque(stop: &Stop) -> Option<u8> {
     let signal = stop.signal()?;

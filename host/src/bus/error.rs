@@ -251,7 +251,14 @@ impl SerialBus {
 
     fn classify_read(&mut self, id: ServoId, e: ReadError) -> Failure {
         match e {
-            ReadError::Io(source) if source.kind() == io::ErrorKind::TimedOut => {
+            // A signal (SIGHUP, SIGTERM) landing in the read cuts the wait short; the
+            // command sees the signal itself, so here it is a wait that did not finish.
+            ReadError::Io(source)
+                if matches!(
+                    source.kind(),
+                    io::ErrorKind::TimedOut | io::ErrorKind::Interrupted
+                ) =>
+            {
                 Failure::Transient(BusError::Timeout { id, attempts: 1 })
             }
             ReadError::Io(source) => Failure::Fatal(self.io(source)),
@@ -283,6 +290,11 @@ impl SerialBus {
 
     pub(super) fn classify_transfer(&mut self, id: ServoId, e: TransferError) -> Failure {
         match e {
+            TransferError::WriteError(WriteError::Write(source))
+                if source.kind() == io::ErrorKind::Interrupted =>
+            {
+                Failure::Transient(self.io(source))
+            }
             TransferError::WriteError(w) => Failure::Fatal(self.write_error(w)),
             TransferError::ReadError(r) => self.classify_read(id, r),
         }

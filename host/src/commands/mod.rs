@@ -16,7 +16,7 @@ pub(crate) mod servos;
 pub(crate) mod view;
 
 use crate::Failure;
-use armature::author::stopped_before_torque;
+use armature::author::{interrupted_check, stopped_before_torque};
 use armature::cli::ArgError;
 use armature::rig::Rig;
 use std::path::Path;

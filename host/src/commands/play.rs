@@ -4,7 +4,7 @@
 //! policy is armed.
 
 use super::armed::ArmedBuses;
-use super::{clip_named, input, load_rig, need_servos, stopped_before_torque};
+use super::{clip_named, input, interrupted_check, load_rig, need_servos, stopped_before_torque};
 use crate::{note, out, Failure, EXIT_FAILURE};
 use armature::buses::OpenBuses;
 use armature::cli;
@@ -55,7 +55,10 @@ pub(crate) fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
         cli::number(rate),
         buses.describe()
     ))?;
-    let present = buses.check_servos(&rig).map_err(Failure::run)?;
+    let present = match buses.check_servos_until(&rig, &stop) {
+        Err(stream::StreamError::Interrupted(_)) => return Ok(interrupted_check(&stop)),
+        r => r.map_err(Failure::run)?,
+    };
     let delays = buses.return_delays_us().map_err(Failure::run)?;
     buses
         .check_wire(rate, a.read_every, &delays)

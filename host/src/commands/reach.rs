@@ -3,7 +3,7 @@
 //! streaming and safety rules, starting from where it stands.
 
 use super::armed::Armed;
-use super::{input, load_rig, stopped_before_torque};
+use super::{input, interrupted_check, load_rig, stopped_before_torque};
 use crate::{note, out, Failure, EXIT_FAILURE};
 use armature::cli;
 use armature::clock::SystemClock;
@@ -119,7 +119,10 @@ pub(crate) fn reach(a: cli::ReachArgs) -> Result<u8, Failure> {
     virtual_bus::one_bus(&rig, "reach --port").map_err(Failure::open)?;
     let (mut bus, virt) =
         virtual_bus::open(&rig, Some(port.as_path()), baud).map_err(Failure::open)?;
-    let present = stream::check_servos(&mut bus, &rig).map_err(Failure::run)?;
+    let present = match stream::check_servos_until(&mut bus, &rig, &stop) {
+        Err(stream::StreamError::Interrupted(_)) => return Ok(interrupted_check(&stop)),
+        r => r.map_err(Failure::run)?,
+    };
     let outside = stream::outside_limits(&rig, &present).map_err(Failure::run)?;
     for line in &outside {
         note(line);

@@ -3,7 +3,7 @@
 //! servo is touched; with servos, torque is held when the viewer ends.
 
 use super::armed::Armed;
-use super::{input, load_rig, need_servos};
+use super::{input, interrupted_check, load_rig, need_servos};
 use crate::{note, Failure};
 use armature::cli;
 use armature::signals::Stop;
@@ -39,7 +39,10 @@ pub(crate) fn view(a: cli::ViewArgs) -> Result<u8, Failure> {
         let baud = a.baud.unwrap_or(rig.baud);
         let (mut bus, virt) =
             virtual_bus::open(&rig, a.port.as_deref(), baud).map_err(Failure::open)?;
-        let present = stream::check_servos(&mut bus, &rig).map_err(Failure::run)?;
+        let present = match stream::check_servos_until(&mut bus, &rig, &stop) {
+            Err(stream::StreamError::Interrupted(_)) => return Ok(interrupted_check(&stop)),
+            r => r.map_err(Failure::run)?,
+        };
         let target = match &virt {
             Some(_) => format!("{} (virtual)", bus.path().display()),
             None => bus.path().display().to_string(),

@@ -5,6 +5,7 @@
 use super::{Bus, StreamError, POSITION_MODE};
 use crate::bus::BusError;
 use crate::rig::Rig;
+use crate::signals::Stop;
 use armature_core::dynamixel::ServoId;
 use armature_core::playback::GoalStage;
 use armature_core::servo::Ticks;
@@ -14,7 +15,19 @@ use armature_core::servo::Ticks;
 /// servos.
 pub fn check_servos(bus: &mut Bus<'_>, rig: &Rig) -> Result<Vec<Ticks>, StreamError> {
     let all: Vec<usize> = (0..rig.servo_map.len()).collect();
-    check_servos_in(bus, rig, &all)
+    check_servos_as(bus, rig, &all, None)
+}
+
+/// [`check_servos`] that gives up with [`StreamError::Interrupted`] at the first servo
+/// after a signal: the pings of missing servos take their timeouts and retries (about
+/// 0.6 s each), which Ctrl-C must not have to wait out, 46 of them on the humanoid.
+pub fn check_servos_until(
+    bus: &mut Bus<'_>,
+    rig: &Rig,
+    stop: &Stop,
+) -> Result<Vec<Ticks>, StreamError> {
+    let all: Vec<usize> = (0..rig.servo_map.len()).collect();
+    check_servos_as(bus, rig, &all, Some(stop))
 }
 
 /// [`check_servos`] for the rig's servos at map indices `servos` (those on this bus);
@@ -24,11 +37,34 @@ pub fn check_servos_in(
     rig: &Rig,
     servos: &[usize],
 ) -> Result<Vec<Ticks>, StreamError> {
+    check_servos_as(bus, rig, servos, None)
+}
+
+/// [`check_servos_in`], stopped by a signal as [`check_servos_until`] is.
+pub fn check_servos_in_until(
+    bus: &mut Bus<'_>,
+    rig: &Rig,
+    servos: &[usize],
+    stop: &Stop,
+) -> Result<Vec<Ticks>, StreamError> {
+    check_servos_as(bus, rig, servos, Some(stop))
+}
+
+fn check_servos_as(
+    bus: &mut Bus<'_>,
+    rig: &Rig,
+    servos: &[usize],
+    stop: Option<&Stop>,
+) -> Result<Vec<Ticks>, StreamError> {
     let all: Vec<_> = rig.servos().collect();
     let chosen: Vec<_> = servos.iter().filter_map(|&i| all.get(i).copied()).collect();
     let mut missing = Vec::new();
     let mut found = Vec::new();
+    let interrupted = || stop.and_then(Stop::signal).map(StreamError::Interrupted);
     for s in &chosen {
+        if let Some(e) = interrupted() {
+            return Err(e);
+        }
         match bus.ping(s.id()) {
             Ok(p) => found.push((s, p)),
             Err(BusError::Timeout { .. }) => missing.push(s.id()),
