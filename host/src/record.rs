@@ -151,12 +151,19 @@ impl Plan {
         // --force must not turn into a CSV.
         let samples = match &a.samples {
             Some(p) => {
-                let file = OutFile::prepare(p, a.arm.force)?;
-                if setup.out.is(p) || file.is(&a.arm.rig) {
-                    return Err(bad(format!(
+                let same = || {
+                    bad(format!(
                         "--samples {}: name a file other than the rig and --out",
                         p.display()
-                    )));
+                    ))
+                };
+                // --out's first: its temporary file holds the name the samples' would take.
+                if setup.out.is(p) {
+                    return Err(same());
+                }
+                let file = OutFile::prepare(p, a.arm.force)?;
+                if file.is(&a.arm.rig) {
+                    return Err(same());
                 }
                 Some(file)
             }

@@ -380,3 +380,35 @@ fn a_signal_during_the_servo_check_ends_it_with_the_signals_code() {
         assert_eq!(err.lines().count(), 1, "{signal}: one message: {err}");
     }
 }
+
+/// One servo that stops answering, read by Fast Sync Read (one reply for all, lost as a
+/// whole): the stream names that servo alone, since a lost reply is followed by a Sync Read
+/// in which each servo answers for itself; the others, which answer, go limp as asked.
+#[test]
+fn a_servo_that_stops_answering_is_named_alone_under_fast_sync_read() {
+    let bus = sim("drop@13:after=30");
+    let out = play(&bus, &["--read-every", "1", "--on-exit", "release"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(
+        err.contains("servo 13: no answer (timeout) to 10 reads in a row"),
+        "{err}"
+    );
+    for other in [11, 12, 14, 15] {
+        assert!(
+            !err.contains(&format!("servo {other}: no answer")),
+            "servo {other} blamed: {err}"
+        );
+    }
+    assert!(
+        bus.log()
+            .iter()
+            .any(|l| l.instruction == Instruction::FastSyncRead),
+        "the reads were Fast Sync Reads"
+    );
+    for (i, t) in ARM_IDS.iter().zip(torque_of(&bus)) {
+        if *i != 13 {
+            assert_eq!(t, Some(0), "servo {i} released");
+        }
+    }
+}

@@ -119,41 +119,52 @@ fn older_firmware_or_a_forced_choice_is_read_with_sync_read() {
 #[test]
 fn fast_sync_reads_met_by_silence_give_way_to_sync_read() {
     let rig = arm();
-    // A drop aimed at servo 11 loses the first three combined replies after the five
-    // instructions of the checks and torque on (its answer is in each, so the whole frame
-    // goes): three Fast Sync Reads in a row meet silence.
-    let (sim, mut bus) = bus_with(&rig, &["drop@11:after=5:n=3"]);
-    let s = closed_loop(&mut bus, &rig, 12);
+    // A drop aimed at servo 11 loses its answer to the first five reads after the five
+    // instructions of the checks and torque on. A Fast Sync Read's one reply holds it, so
+    // each of those goes whole, and each is followed by one Sync Read (where only servo
+    // 11's own reply goes) to tell who failed. Three Fast Sync Reads that met silence with
+    // none ever answered: the bus reads with Sync Read from then on.
+    let (sim, mut bus) = bus_with(&rig, &["drop@11:after=5:n=5"]);
+    let s = closed_loop(&mut bus, &rig, 14);
     let got = reads(&sim);
-    assert_eq!(sim.fault_events().len(), 3, "{:?}", sim.fault_events());
+    assert_eq!(sim.fault_events().len(), 5, "{:?}", sim.fault_events());
     // Frames a stalled machine skipped send no read.
     assert_eq!(got.len() as u64, s.reads);
-    assert!(got.len() > 3, "{got:?}");
-    assert_eq!(&got[..3], &[Instruction::FastSyncRead; 3]);
-    assert!(
-        got[3..].iter().all(|i| *i == Instruction::SyncRead),
-        "{got:?}"
-    );
-    assert!(s.missed_replies >= 15, "{s:?}");
+    assert!(got.len() > 5, "{got:?}");
+    use Instruction::{FastSyncRead as F, SyncRead as S};
+    assert_eq!(&got[..5], &[F, S, F, S, F], "{got:?}");
+    assert!(got[5..].iter().all(|i| *i == S), "{got:?}");
+    // 5 servos in each of three lost replies, servo 11 alone in two Sync Reads.
+    assert!(s.missed_replies >= 17, "{s:?}");
 }
 
 #[test]
 fn silences_after_an_answered_fast_sync_read_keep_it() {
-    // The servos answer Fast Sync Reads for a few frames, then five in a row meet silence
-    // (a stall, as a loaded machine makes): the servos take Fast Sync Read, so the bus keeps
-    // it rather than fall back for good to the far slower Sync Read.
+    // The servos answer Fast Sync Reads for a few frames, then five reads in a row lose
+    // servo 11's answer (a stall, as a loaded machine makes): the servos take Fast Sync
+    // Read, so the bus keeps it rather than fall back for good to the far slower Sync Read.
+    // Each lost reply is followed by one Sync Read, which names who failed, and then the
+    // bus is back on Fast Sync Read.
     let rig = arm();
     let (sim, mut bus) = bus_with(&rig, &["drop@11:after=13:n=5"]);
-    let s = closed_loop(&mut bus, &rig, 14);
+    let s = closed_loop(&mut bus, &rig, 18);
     assert_eq!(sim.fault_events().len(), 5, "{:?}", sim.fault_events());
     let got = reads(&sim);
     assert_eq!(got.len() as u64, s.reads);
+    let syncs: Vec<usize> = (0..got.len())
+        .filter(|&i| got[i] == Instruction::SyncRead)
+        .collect();
+    // Three lost Fast Sync Reads (the drops between them strike two Sync Reads).
+    assert_eq!(syncs.len(), 3, "{got:?}");
     assert!(
-        got.iter().all(|i| *i == Instruction::FastSyncRead),
-        "{got:?}"
+        syncs
+            .iter()
+            .all(|&i| i > 0 && got[i - 1] == Instruction::FastSyncRead),
+        "each Sync Read follows a Fast Sync Read: {got:?}"
     );
+    assert_eq!(got.last(), Some(&Instruction::FastSyncRead), "{got:?}");
     assert_eq!(bus.present_read(&rig.servo_ids()), PresentRead::FastSync);
-    assert!(s.missed_replies >= 25, "{s:?}");
+    assert!(s.missed_replies >= 17, "{s:?}");
 }
 
 #[test]

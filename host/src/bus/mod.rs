@@ -101,6 +101,10 @@ pub struct SerialBus {
     fast_silences: u32,
     /// Some Fast Sync Read has been answered on this bus.
     fast_answered: bool,
+    /// The last Fast Sync Read lost or garbled its one reply, so the next read is a Sync
+    /// Read: each servo answers on its own there, and the one at fault is named rather than
+    /// every servo of the lost reply.
+    diagnose_next: bool,
 }
 
 impl std::fmt::Debug for SerialBus {
@@ -161,6 +165,7 @@ impl SerialBus {
             fast_allowed: true,
             fast_silences: 0,
             fast_answered: false,
+            diagnose_next: false,
         })
     }
 
@@ -385,7 +390,7 @@ impl ServoBus for SerialBus {
                     .copied()
                     .unwrap_or(false)
             });
-        if self.fast_allowed && all_fast {
+        if self.fast_allowed && all_fast && !self.diagnose_next {
             PresentRead::FastSync
         } else {
             PresentRead::Sync

@@ -152,10 +152,20 @@ impl OpenRead {
 impl SerialBus {
     /// Ends the open read, if any (what did not answer is missed), and returns it. Fast
     /// Sync Reads that meet nothing but silence [`FAST_READ_SILENCES`] times in a row, before
-    /// any was answered, give way to Sync Read.
+    /// any was answered, give way to Sync Read. A Fast Sync Read whose reply was lost or
+    /// garbled for any servo is followed by one Sync Read, which tells which servo it was.
     pub(super) fn end_read(&mut self) -> Option<OpenRead> {
         let mut read = self.read.take()?;
         read.close();
+        match read.kind {
+            PresentRead::FastSync => {
+                self.diagnose_next = read
+                    .readings
+                    .iter()
+                    .any(|r| matches!(r, Reading::Missed(ReadFault::Timeout | ReadFault::Corrupt)));
+            }
+            PresentRead::Sync => self.diagnose_next = false,
+        }
         if read.kind == PresentRead::FastSync {
             if read.silent() {
                 self.fast_silences = self.fast_silences.saturating_add(1);
