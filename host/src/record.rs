@@ -227,7 +227,10 @@ impl Plan {
         if io.live {
             let _ = say(io.out, "\r\x1b[2K");
         }
-        note(&report.text);
+        // A signal's ending says the policy itself, with the signal (author::conclude).
+        if !matches!(end, End::Signal(_)) {
+            note(&report.text);
+        }
         let written = self.write(&samples, io.out);
         let ending = match end {
             End::Signal(s) => Ending::Signal(s),

@@ -53,8 +53,8 @@ mod preflight;
 mod wire;
 
 pub use exit_policy::{
-    apply_exit_policy, apply_exit_policy_on, apply_exit_policy_to, ExitPolicyReport,
-    EXIT_POLICY_PASSES,
+    apply_exit_policy, apply_exit_policy_on, apply_exit_policy_to, confirmed_text,
+    ExitPolicyReport, EXIT_POLICY_PASSES,
 };
 pub use frames::planned_frames;
 pub use lanes::{stream, stream_buses};

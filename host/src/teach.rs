@@ -248,7 +248,10 @@ impl Plan {
         }
         let report = limp.finish();
         drop(limp);
-        note(&report.text);
+        // A signal's ending says the policy itself, with the signal (author::conclude).
+        if !matches!(end, Some(End::Signal(_))) {
+            note(&report.text);
+        }
         if io.live {
             let _ = say(io.out, "\n");
         }

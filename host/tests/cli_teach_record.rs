@@ -448,6 +448,11 @@ fn ctrl_c_during_a_recording_keeps_what_was_recorded() {
         err.contains("interrupted; torque on where the arm stands"),
         "{err}"
     );
+    assert_eq!(
+        err.matches("torque on where the arm stands").count(),
+        1,
+        "the policy said once: {err}"
+    );
     assert!(
         text.iter().any(|l| l.starts_with("wrote ")),
         "{text:#?}\n{err}"

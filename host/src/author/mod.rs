@@ -402,39 +402,35 @@ pub fn come_back(bus: &mut Bus<'_>, rig: &Rig, on_exit: OnExit) -> ExitPolicyRep
             reached_all: r.reached_all,
         };
     }
+    let all = rig.servo_ids();
     let mut failed = Vec::new();
     let (mut ids, mut goals) = (Vec::new(), Vec::new());
-    for id in rig.servo_ids() {
+    for &id in &all {
         match bus.present_position(id) {
             Ok(p) => {
                 ids.push(id);
                 goals.push(p);
             }
-            Err(e) => failed.push(crate::error_text(&e)),
+            Err(e) => failed.push((id, crate::error_text(&e))),
         }
     }
     if let Err(e) = bus.write_goals(&ids, &goals) {
-        failed.push(crate::error_text(&e));
-        ids.clear();
+        let why = crate::error_text(&e);
+        failed.extend(ids.drain(..).map(|id| (id, why.clone())));
     }
     for &id in &ids {
         if let Err(e) = bus.set_torque(id, true) {
-            failed.push(crate::error_text(&e));
+            failed.push((id, crate::error_text(&e)));
         }
     }
-    if failed.is_empty() {
-        ExitPolicyReport {
-            text: "torque on where the arm stands (goals set to the present positions)".into(),
-            reached_all: true,
-        }
+    let text = if failed.is_empty() {
+        "torque on where the arm stands (goals set to the present positions)".to_string()
     } else {
-        ExitPolicyReport {
-            text: format!(
-                "torque on where the arm stands, where the bus answered; NOT held: {}",
-                failed.join("; ")
-            ),
-            reached_all: false,
-        }
+        stream::confirmed_text("torque on where the arm stands", all.len(), &failed)
+    };
+    ExitPolicyReport {
+        text,
+        reached_all: failed.is_empty(),
     }
 }
 

@@ -35,13 +35,13 @@ pub fn apply_exit_policy_to(
             // acknowledge is tried again (each try already retries with a quiet time), while
             // the bus may still be clearing after the fault.
             let mut pending = ids.to_vec();
-            let mut failed: Vec<String> = Vec::new();
+            let mut failed: Vec<(ServoId, String)> = Vec::new();
             for _ in 0..EXIT_POLICY_PASSES {
                 failed.clear();
                 pending.retain(|&id| match bus.set_torque(id, false) {
                     Ok(()) => false,
                     Err(e) => {
-                        failed.push(crate::error_text(&e));
+                        failed.push((id, crate::error_text(&e)));
                         true
                     }
                 });
@@ -49,19 +49,9 @@ pub fn apply_exit_policy_to(
                     break;
                 }
             }
-            if failed.is_empty() {
-                ExitPolicyReport {
-                    text: "torque released".to_string(),
-                    reached_all: true,
-                }
-            } else {
-                ExitPolicyReport {
-                    text: format!(
-                        "torque released where the bus answered; NOT released: {}",
-                        failed.join("; ")
-                    ),
-                    reached_all: false,
-                }
+            ExitPolicyReport {
+                text: confirmed_text("torque released", ids.len(), &failed),
+                reached_all: failed.is_empty(),
             }
         }
     }
@@ -98,5 +88,82 @@ pub fn apply_exit_policy_on(
     ExitPolicyReport { text, reached_all }
 }
 
+/// What a policy did, `done` ("torque released"), over `count` servos of which `failed`
+/// did not acknowledge. An unacknowledged write may still have been carried out (the reply
+/// lost or garbled), so those servos are "not confirmed", each with why; an error of the
+/// whole bus (its port gone) is said once, with the servos it left.
+pub fn confirmed_text(done: &str, count: usize, failed: &[(ServoId, String)]) -> String {
+    if failed.is_empty() {
+        return done.to_string();
+    }
+    let mut groups: Vec<(&str, Vec<ServoId>)> = Vec::new();
+    for (id, why) in failed {
+        match groups.iter_mut().find(|(w, _)| w == why) {
+            Some((_, ids)) => {
+                if !ids.contains(id) {
+                    ids.push(*id);
+                }
+            }
+            None => groups.push((why.as_str(), vec![*id])),
+        }
+    }
+    let reasons: Vec<String> = groups
+        .iter()
+        .map(|(why, ids)| match ids.as_slice() {
+            [id] if why.starts_with(&format!("servo {id}:")) => why.to_string(),
+            [id] => format!("servo {id}: {why}"),
+            _ => format!("servos {}: {why}", super::list_ids(ids)),
+        })
+        .collect();
+    let unconfirmed = groups.iter().map(|(_, ids)| ids.len()).sum::<usize>();
+    if unconfirmed >= count {
+        format!(
+            "{done}: not confirmed for any servo ({})",
+            reasons.join("; ")
+        )
+    } else {
+        format!("{done}, but not confirmed for {}", reasons.join("; "))
+    }
+}
+
 /// How many times the exit policy goes over the servos that did not acknowledge.
 pub const EXIT_POLICY_PASSES: usize = 3;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn id(n: u8) -> ServoId {
+        ServoId::new(n).unwrap()
+    }
+
+    #[test]
+    fn a_bus_wide_error_is_said_once_and_a_servos_own_as_it_is() {
+        assert_eq!(confirmed_text("torque released", 5, &[]), "torque released");
+        let gone = "the port /dev/ttyUSB0 is gone".to_string();
+        let all: Vec<(ServoId, String)> = [11, 12, 13, 14, 15]
+            .iter()
+            .map(|&n| (id(n), gone.clone()))
+            .collect();
+        assert_eq!(
+            confirmed_text("torque released", 5, &all),
+            "torque released: not confirmed for any servo (servos 11, 12, 13, 14, 15: the \
+             port /dev/ttyUSB0 is gone)"
+        );
+        let one = [(
+            id(13),
+            "servo 13: no answer (timeout) after 4 attempts".to_string(),
+        )];
+        assert_eq!(
+            confirmed_text("torque released", 5, &one),
+            "torque released, but not confirmed for servo 13: no answer (timeout) after 4 \
+             attempts"
+        );
+        let two = [(id(12), gone.clone()), (id(14), gone)];
+        assert_eq!(
+            confirmed_text("torque on where the arm stands", 5, &two),
+            "torque on where the arm stands, but not confirmed for servos 12, 14: the port \
+             /dev/ttyUSB0 is gone"
+        );
+    }
+}
