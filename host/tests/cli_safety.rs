@@ -412,3 +412,30 @@ fn a_servo_that_stops_answering_is_named_alone_under_fast_sync_read() {
         }
     }
 }
+
+/// A servo that shuts itself down on a hardware error (overload: Dynamixel's Shutdown
+/// turns its torque off) is not held, whatever `--on-exit hold` asked: the summary names it
+/// rather than saying every servo holds.
+#[test]
+fn hold_names_a_servo_its_hardware_error_shut_down() {
+    let bus = sim("overload@12:after=40");
+    let out = play(&bus, &["--read-every", "1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(err.contains("servo 12: hardware error: overload"), "{err}");
+    assert!(
+        err.contains(
+            "torque held (servos keep the last goal), but not confirmed for servo 12: its \
+             torque is off, shut down by its hardware error (overload)"
+        ),
+        "{err}"
+    );
+    assert_eq!(bus.read_item(id(12), ct::TORQUE_ENABLE), Some(0));
+    for i in [11, 13, 14, 15] {
+        assert_eq!(
+            bus.read_item(id(i), ct::TORQUE_ENABLE),
+            Some(1),
+            "servo {i}"
+        );
+    }
+}

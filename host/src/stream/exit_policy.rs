@@ -3,6 +3,7 @@
 
 use super::{Bus, OnExit};
 use crate::rig::Rig;
+use armature_core::dynamixel::control_table::TORQUE_ENABLE;
 use armature_core::dynamixel::ServoId;
 
 /// What the exit policy did.
@@ -26,10 +27,37 @@ pub fn apply_exit_policy_to(
     on_exit: OnExit,
 ) -> ExitPolicyReport {
     match on_exit {
-        OnExit::Hold => ExitPolicyReport {
-            text: "torque held (servos keep the last goal)".to_string(),
-            reached_all: true,
-        },
+        OnExit::Hold => {
+            // Hold writes nothing, but it claims every servo holds: a servo that shut down
+            // on a hardware error (overload, overheating: Dynamixel's Shutdown turns its
+            // torque off) does not, and is named.
+            let mut failed: Vec<(ServoId, String)> = Vec::new();
+            for &id in ids {
+                let mut torque = [0u8];
+                match bus.read(id, TORQUE_ENABLE, &mut torque) {
+                    Ok(()) if torque[0] == 1 => {}
+                    Ok(()) => {
+                        let why = match bus.hardware_error(id) {
+                            Ok(h) if !h.is_empty() => format!(
+                                "its torque is off, shut down by its hardware error ({h}); it \
+                                 stays limp until rebooted"
+                            ),
+                            _ => "its torque is off".to_string(),
+                        };
+                        failed.push((id, why));
+                    }
+                    Err(e) => failed.push((id, crate::error_text(&e))),
+                }
+            }
+            ExitPolicyReport {
+                text: confirmed_text(
+                    "torque held (servos keep the last goal)",
+                    ids.len(),
+                    &failed,
+                ),
+                reached_all: failed.is_empty(),
+            }
+        }
         OnExit::Release => {
             // Releasing is what keeps a faulty arm from fighting on, so a servo that did not
             // acknowledge is tried again (each try already retries with a quiet time), while
