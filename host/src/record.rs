@@ -391,6 +391,9 @@ impl Plan {
             crate::rig::number(rate_hz),
             samples.missed
         );
+        if let Some(outside) = author::outside_limits_note(rig, &samples.ticks) {
+            text.push_str(&format!("the arm went {outside}\n"));
+        }
         let times: Vec<f32> = samples.times.iter().map(|&t| seconds(t) as f32).collect();
         let mut values: Vec<f32> = Vec::with_capacity(n * servos);
         for row in samples.ticks.chunks_exact(servos.max(1)) {

@@ -222,9 +222,11 @@ impl Plan {
                         .collect();
                     poses.push(author::new_pose(rig, &name, &deltas));
                     taken.insert(name.clone());
+                    let outside = author::outside_limits_note(rig, &present)
+                        .map_or(String::new(), |n| format!("\n  {n}"));
                     let said = tell(
                         &mut io,
-                        &format!("kept {name}: {} (degrees)", angles.join(", ")),
+                        &format!("kept {name}: {} (degrees){outside}", angles.join(", ")),
                         &prompt,
                     );
                     if let Err(e) = said {

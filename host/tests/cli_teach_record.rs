@@ -541,3 +541,41 @@ fn a_line_that_is_not_utf8_is_one_capture_not_the_end() {
     let taught = &names[names.len() - 3..];
     assert_eq!(taught, ["one", "\u{fffd}x", "two"], "{names:?}");
 }
+
+/// A hand can take a limp arm past its joint limits: the pose is kept as it stood, and
+/// teach says which joint is out and that playback will clamp it.
+#[test]
+fn a_pose_outside_the_limits_is_kept_and_said() {
+    let dir = common::scratch_dir("teach-outside");
+    let bus = arm_bus(arm_config());
+    assert!(bus.hand(id(12), Ticks(100)));
+    let out = dir.join("t.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .arg("teach")
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .arg("--out")
+        .arg(&out)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b"wild\n").unwrap();
+    let o = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{text}");
+    assert!(text.contains("kept wild: "), "{text}");
+    // Tick 100 is (100 - 2048) ticks from joint2's zero at tick 2048.
+    let deg = (100.0 - 2048.0) * TICK_DEG;
+    assert!(
+        text.contains(&format!(
+            "outside the joint limits: joint2 at {deg:.2}° (limits -85.94..85.94); kept as it \
+             stood, and playback clamps it to the limits"
+        )),
+        "{text}"
+    );
+    let rig = Rig::load(&out).unwrap();
+    assert!(rig.pose_index("wild").is_some());
+}

@@ -518,6 +518,55 @@ pub fn joint_names(rig: &Rig) -> Vec<String> {
     rig.servos().map(|s| s.joint_name.to_string()).collect()
 }
 
+/// The servos that stand outside their joint limits in `rows` (ticks by row, then servo in
+/// rig order), each once with the angle farthest out, as one sentence; `None` when every
+/// one stays inside. A hand can take a limp arm anywhere; what was taught or recorded is
+/// kept as it stood, and playback clamps it to the limits, which the user must hear of.
+pub fn outside_limits_note(rig: &Rig, rows: &[Ticks]) -> Option<String> {
+    let servos = rig.servo_map.len();
+    if servos == 0 {
+        return None;
+    }
+    let joints = joint_names(rig);
+    let mut worst: Vec<Option<(i64, Ticks)>> = vec![None; servos];
+    for row in rows.chunks_exact(servos) {
+        for ((spec, &t), w) in rig.servo_map.iter().zip(row).zip(worst.iter_mut()) {
+            let limits = spec.limit_ticks();
+            let out = if t.0 < limits.min.0 {
+                i64::from(limits.min.0) - i64::from(t.0)
+            } else if t.0 > limits.max.0 {
+                i64::from(t.0) - i64::from(limits.max.0)
+            } else {
+                0
+            };
+            if out > 0 && w.is_none_or(|(o, _)| out > o) {
+                *w = Some((out, t));
+            }
+        }
+    }
+    let parts: Vec<String> = rig
+        .servo_map
+        .iter()
+        .zip(&joints)
+        .zip(&worst)
+        .filter_map(|((spec, joint), w)| {
+            let (_, t) = (*w)?;
+            Some(format!(
+                "{joint} at {:.2}° (limits {:.2}..{:.2})",
+                spec.angle_for_ticks(t),
+                spec.min_deg(),
+                spec.max_deg()
+            ))
+        })
+        .collect();
+    (!parts.is_empty()).then(|| {
+        format!(
+            "outside the joint limits: {}; kept as it stood, and playback clamps it to the limits",
+            parts.join(", ")
+        )
+    })
+}
+
 /// Each servo's rotation delta from the base pose (degrees, rig order) when the servos
 /// stand at `present`: core's capture, read back servo by servo.
 pub fn servo_deltas(rig: &Rig, present: &[Ticks]) -> Result<Vec<f64>, AuthorError> {
