@@ -313,6 +313,9 @@ impl Plan {
             if let Err(e) = read {
                 break End::Fault(AuthorError::run(e));
             }
+            if let Some(e) = author::alert_in(bus, &ids, &readings) {
+                break End::Fault(AuthorError::run(e));
+            }
             match author::positions(&ids, &readings) {
                 Ok(p) => {
                     missed_in_a_row = 0;

@@ -302,6 +302,9 @@ fn capture(
     for _ in 0..CAPTURE_TRIES {
         let readings =
             read_all(bus, ids, READ_WAIT).map_err(|e| Capture::Fault(AuthorError::run(e)))?;
+        if let Some(e) = author::alert_in(bus, ids, &readings) {
+            return Err(Capture::Fault(AuthorError::run(e)));
+        }
         match positions(ids, &readings) {
             Ok(present) => {
                 let deltas = author::servo_deltas(rig, &present).map_err(Capture::Fault)?;

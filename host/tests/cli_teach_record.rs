@@ -579,3 +579,35 @@ fn a_pose_outside_the_limits_is_kept_and_said() {
     let rig = Rig::load(&out).unwrap();
     assert!(rig.pose_index("wild").is_some());
 }
+
+/// A servo whose reply carries the alert bit mid-recording (overheating) stops the
+/// recording at once with its hardware error named, as play stops, and what was recorded
+/// before it is kept.
+#[test]
+fn a_hardware_error_stops_a_recording_at_once_and_names_it() {
+    let dir = common::scratch_dir("record-alert");
+    let mut config = arm_config();
+    for f in armature_sim::parse_faults("overheating@12:after=30").unwrap() {
+        config = config.with_fault(f);
+    }
+    let bus = arm_bus(config);
+    let out = dir.join("r.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .arg("record")
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .args(["--duration", "5", "--out"])
+        .arg(&out)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("servo 12: hardware error: overheating"),
+        "{err}"
+    );
+    assert!(!err.contains("reads in a row failed"), "{err}");
+    assert!(out.exists(), "what was recorded is kept: {err}");
+}

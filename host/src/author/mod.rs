@@ -311,6 +311,24 @@ pub fn positions(ids: &[ServoId], readings: &[Reading]) -> Result<Vec<Ticks>, St
         .collect()
 }
 
+/// The first servo of `ids` whose reply carried the alert bit (a hardware error), as the
+/// error play stops on, with its Hardware Error Status read: a servo in that state may have
+/// shut itself down, so teaching or recording on is not what its owner wants.
+pub fn alert_in(bus: &mut Bus<'_>, ids: &[ServoId], readings: &[Reading]) -> Option<BusError> {
+    let (&id, field) = ids.iter().zip(readings).find_map(|(id, r)| match r {
+        Reading::Missed(armature_core::dynamixel::bus::ReadFault::Status(f)) if f.alert() => {
+            Some((id, *f))
+        }
+        _ => None,
+    })?;
+    Some(BusError::Status {
+        id,
+        error: field.error(),
+        alert: true,
+        hardware: bus.hardware_error(id).ok(),
+    })
+}
+
 /// How long a read made between frames waits for its replies.
 pub const READ_WAIT: Duration = Duration::from_millis(50);
 
