@@ -319,6 +319,23 @@ fn the_rig_file_says_which_bus_every_servo_is_on() {
     // Twice the same name.
     let e = load(&format!("{base}\n[[buses]]\nname = \"left\"\n")).unwrap_err();
     assert!(e.contains("duplicate bus 'left'"), "{e}");
+    // Two buses on one port.
+    let both = base
+        .replacen(
+            "name = \"left\"\n",
+            "name = \"left\"\nport = \"/dev/ttyUSB0\"\n",
+            1,
+        )
+        .replacen(
+            "name = \"right\"\n",
+            "name = \"right\"\nport = \"/dev/ttyUSB0\"\n",
+            1,
+        );
+    let e = load(&both).unwrap_err();
+    assert!(
+        e.contains("bus 'right': port /dev/ttyUSB0 is bus 'left''s already"),
+        "{e}"
+    );
     // One bus on a port, the other virtual.
     let e = load(&base.replacen(
         "name = \"left\"\n",

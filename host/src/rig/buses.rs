@@ -17,8 +17,8 @@
 //! # ...
 //! ```
 //!
-//! - Names are unique; every bus has at least one servo; every bus has a port, or none does
-//!   (a rig meant for the virtual buses);
+//! - Names and ports are unique; every bus has at least one servo; every bus has a port, or
+//!   none does (a rig meant for the virtual buses);
 //! - with two or more buses every servo names its bus; with one, `bus` may be left out;
 //!   without `[[buses]]` the rig has one bus (the `[bus]` table's), and no servo may name
 //!   one;
@@ -117,7 +117,25 @@ pub(super) fn buses(
             Some(p) if p.get_ref().is_empty() => {
                 return Err(err(p.span(), format!("bus '{name}': the port is empty")))
             }
-            Some(p) => Some(PathBuf::from(p.get_ref())),
+            Some(p) => {
+                // Two buses on one port would be one wire driven as two: their frames
+                // would collide, and every servo would look missing.
+                let path = PathBuf::from(p.get_ref());
+                if let Some(other) = out
+                    .iter()
+                    .find(|b: &&RigBus| b.port.as_ref() == Some(&path))
+                {
+                    return Err(err(
+                        p.span(),
+                        format!(
+                            "bus '{name}': port {} is bus '{}''s already; each bus is its own port",
+                            p.get_ref(),
+                            other.name
+                        ),
+                    ));
+                }
+                Some(path)
+            }
             None => None,
         };
         let rate = match &e.baud {
