@@ -27,6 +27,14 @@ pub mod urdf;
 pub mod view;
 pub mod virtual_bus;
 
+/// `n` and its noun, singular for one: "1 sample", "3 samples" (the nouns here take an s).
+pub fn count(n: impl Into<u64>, noun: &str) -> String {
+    match n.into() {
+        1 => format!("1 {noun}"),
+        n => format!("{n} {noun}s"),
+    }
+}
+
 /// An error and its causes on one line, "what: why: why", each cause once: a cause whose
 /// words the line already holds (an error that prints its source itself) is left out.
 pub fn error_text(e: &(dyn std::error::Error + 'static)) -> String {

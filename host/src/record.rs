@@ -389,10 +389,11 @@ impl Plan {
         }
         let span_s = seconds(samples.times.last().copied().unwrap_or(0));
         let mut text = format!(
-            "recorded {n} samples in {} s at {} Hz ({} reads missed)\n",
+            "recorded {} in {} s at {} Hz ({} missed)\n",
+            crate::count(n as u64, "sample"),
             decimal(span_s, 3),
             crate::rig::number(rate_hz),
-            samples.missed
+            crate::count(samples.missed, "read")
         );
         if let Some(outside) = author::outside_limits_note(rig, &samples.ticks) {
             text.push_str(&format!("the arm went {outside}\n"));
@@ -458,17 +459,19 @@ impl Plan {
             ));
         } else {
             text.push_str(&format!(
-                "kept {} of {n} samples as keyframes; worst error {}° (tolerance {}°) at {} s\n",
+                "kept {} of {} as keyframes; worst error {}° (tolerance {}°) at {} s\n",
                 kept.len(),
+                crate::count(n as u64, "sample"),
                 decimal(f64::from(worst.error), 3),
                 decimal(f64::from(used), 3),
                 decimal(seconds(samples.times[worst.sample]), 3)
             ));
         }
         let comment = format!(
-            "recorded with `armature record`: {n} samples at {} Hz, {} keyframes within {}°",
+            "recorded with `armature record`: {} at {} Hz, {} within {}°",
+            crate::count(n as u64, "sample"),
             crate::rig::number(rate_hz),
-            kept.len(),
+            crate::count(kept.len() as u64, "keyframe"),
             decimal(f64::from(used), 3)
         );
         let rig_text = author::edited_rig(&setup, &comment, &poses, &clip)?;
@@ -488,7 +491,10 @@ impl Plan {
             let csv = samples_csv(&rig.servo_ids(), samples);
             let shown = file.path().display().to_string();
             file.commit(&csv)?;
-            text.push_str(&format!("wrote {shown}: {n} samples\n"));
+            text.push_str(&format!(
+                "wrote {shown}: {}\n",
+                crate::count(n as u64, "sample")
+            ));
         }
         say(out, &text)?;
         if used > tolerance {

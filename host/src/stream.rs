@@ -201,7 +201,12 @@ fn list_ids(ids: &[ServoId]) -> String {
 fn describe_missed(servos: &[(ServoId, ReadFault)], reads: u32) -> String {
     servos
         .iter()
-        .map(|(id, f)| format!("servo {id}: {f} to {reads} reads in a row"))
+        .map(|(id, f)| {
+            format!(
+                "servo {id}: {f} to {} in a row",
+                crate::count(reads, "read")
+            )
+        })
         .collect::<Vec<_>>()
         .join("; ")
 }

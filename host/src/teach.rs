@@ -361,8 +361,8 @@ fn write(
         keyframes: poses.iter().map(|p| (p.name.clone(), duration_s)).collect(),
     };
     let comment = format!(
-        "taught by hand with `armature teach` ({} key poses, clip '{}')",
-        poses.len(),
+        "taught by hand with `armature teach` ({}, clip '{}')",
+        crate::count(poses.len() as u64, "key pose"),
         clip.name
     );
     let text = author::edited_rig(&setup, &comment, poses, &clip)?;

@@ -529,7 +529,7 @@ fn cases() -> Vec<Case> {
         case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r3.toml", "--duration", "0.2", "--on-exit", "release"], 0, "recorded 11 samples").stdout().arm_bus().all_torque(0),
         // With no --duration the end of input ends it at once: one sample, or two when the
         // first sample's deadline comes before stdin's end is seen on a loaded machine.
-        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r4.toml"], 0, "samples in 0").stdout().arm_bus().all_torque(1),
+        case(&["record", "{arm}", "--port", "{port}", "--out", "{dir}/r4.toml"], 0, " in 0 s at 50 Hz").stdout().arm_bus().all_torque(1),
         // sim.
         case(&["sim", "--servo", "300:XL330-M288"], 2, "invalid value '300:XL330-M288' for '--servo <ID:MODEL>': ID 300 is out of range (0..=252)"),
         case(&["sim", "--ids=256"], 2, "invalid value '256' for '--ids <ID,...>': ID 256 is out of range (0..=252)"),
