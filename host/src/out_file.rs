@@ -57,6 +57,9 @@ pub struct OutFile {
     tmp: PathBuf,
     file: Option<File>,
     force: bool,
+    /// The replaced file's permissions, which the new one takes (a rig kept read-only or
+    /// private stays so).
+    permissions: Option<std::fs::Permissions>,
 }
 
 impl OutFile {
@@ -76,6 +79,7 @@ impl OutFile {
         if exists && !force {
             return Err(OutError::Exists(path.to_path_buf()));
         }
+        let permissions = path.metadata().ok().map(|m| m.permissions());
         // Through a link to the file it names, so that the link stays a link.
         let target = if exists {
             path.canonicalize().unwrap_or_else(|_| path.to_path_buf())
@@ -105,6 +109,7 @@ impl OutFile {
             tmp,
             file: Some(file),
             force,
+            permissions,
         })
     }
 
@@ -129,6 +134,10 @@ impl OutFile {
             .take()
             .ok_or_else(|| failed(io::Error::other("written already")))?;
         file.write_all(text.as_bytes())
+            .and_then(|()| match self.permissions.take() {
+                Some(p) => file.set_permissions(p),
+                None => Ok(()),
+            })
             .and_then(|()| file.sync_all())
             .map_err(failed)?;
         drop(file);
@@ -208,7 +217,18 @@ mod tests {
         std::os::unix::fs::symlink(&p, &link).unwrap();
         let out = OutFile::prepare(&link, true).unwrap();
         assert!(out.is(&p) && out.is(&link));
+        use std::os::unix::fs::PermissionsExt as _;
+        std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o600)).unwrap();
+        let out = {
+            drop(out);
+            OutFile::prepare(&link, true).unwrap()
+        };
         out.commit("new").unwrap();
+        assert_eq!(
+            std::fs::metadata(&p).unwrap().permissions().mode() & 0o777,
+            0o600,
+            "the replaced file's mode stays"
+        );
         assert!(link.symlink_metadata().unwrap().file_type().is_symlink());
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
         // Someone makes the file while the command runs: without --force it is kept.

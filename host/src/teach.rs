@@ -260,7 +260,7 @@ impl Plan {
         let end = end.unwrap_or(End::Done);
         if let End::Full = end {
             note(&format!(
-                "the rig has room for no more key poses ({} taught): finishing",
+                "the rig has room for no more key poses or keyframes ({} taught): finishing",
                 poses.len()
             ));
         }

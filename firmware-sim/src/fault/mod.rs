@@ -246,9 +246,14 @@ impl FromStr for Fault {
                 .ok_or_else(|| bad(format!("option {option:?} is not KEY=VALUE")))?;
             let value = value.trim();
             let number = |what: &str| -> Result<u32, SimError> {
-                value
-                    .parse()
-                    .map_err(|_| bad(format!("{what}={value:?} is not a whole number")))
+                value.parse().map_err(|e: std::num::ParseIntError| {
+                    bad(match e.kind() {
+                        std::num::IntErrorKind::PosOverflow => {
+                            format!("{what}={value:?} is too large (at most {})", u32::MAX)
+                        }
+                        _ => format!("{what}={value:?} is not a whole number"),
+                    })
+                })
             };
             match key.trim() {
                 "after" => fault.after = number("after")?,

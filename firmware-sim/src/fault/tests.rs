@@ -135,6 +135,10 @@ fn bad_options_on_the_line_noise_kinds_say_what_is_wrong() {
         ("truncate@1:p=1.5", "not between 0 and 1"),
         ("junk@1:n=x", "n=\"x\" is not a whole number"),
         ("junk@1:after=-3", "after=\"-3\" is not a whole number"),
+        (
+            "delay@1:ms=100000000000",
+            "ms=\"100000000000\" is too large (at most 4294967295)",
+        ),
         ("garble@x", "target \"x\" is not a servo ID"),
         ("truncate@1:length=3", "unknown option \"length\""),
         ("trunc@1", "unknown fault kind \"trunc\""),
