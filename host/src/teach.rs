@@ -310,7 +310,19 @@ fn capture(
                 let deltas = author::servo_deltas(rig, &present).map_err(Capture::Fault)?;
                 return Ok((present, deltas));
             }
-            Err(w) => why = w,
+            // A read some servos answered tells who failed; one nobody answered (a Fast
+            // Sync Read's one reply lost) only that the read was lost, so it does not
+            // replace a better account.
+            Err(w) => {
+                let answered = readings.iter().any(|r| r.position().is_some());
+                if answered || why.is_empty() {
+                    why = if answered {
+                        w
+                    } else {
+                        "no servo answered (the read's reply was lost or garbled)".to_string()
+                    };
+                }
+            }
         }
     }
     Err(Capture::Unread(why))

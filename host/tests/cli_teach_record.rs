@@ -611,3 +611,37 @@ fn a_hardware_error_stops_a_recording_at_once_and_names_it() {
     assert!(!err.contains("reads in a row failed"), "{err}");
     assert!(out.exists(), "what was recorded is kept: {err}");
 }
+
+/// Servo 13 stops answering once teach has let the arm go (its fifth instruction on):
+/// the capture's Fast Sync Read loses its one reply, and the Sync Read after it names
+/// servo 13, not the first servo of the lost reply.
+#[test]
+fn a_capture_that_fails_names_the_servo_that_failed() {
+    let dir = common::scratch_dir("teach-blame");
+    let mut config = arm_config();
+    for f in armature_sim::parse_faults("drop@13:after=4").unwrap() {
+        config = config.with_fault(f);
+    }
+    let bus = arm_bus(config);
+    let out = dir.join("t.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .arg("teach")
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .arg("--out")
+        .arg(&out)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b"one\n").unwrap();
+    let o = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("could not read the arm (servo 13: no answer (timeout))"),
+        "{text}"
+    );
+    assert!(!text.contains("servo 11:"), "{text}");
+}
