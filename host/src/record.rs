@@ -137,6 +137,18 @@ impl Plan {
         }
         let setup = Setup::new(&a.arm, &a.clip, "record")?;
         let prefix = format!("{}_", a.clip);
+        // The recorded key poses are named {clip}_1 .. {clip}_N, and a name has at most
+        // NAME_CAPACITY bytes, as the rig file allows.
+        let longest = format!("{prefix}{}", setup.room);
+        if longest.len() > armature_core::hierarchy::NAME_CAPACITY {
+            return Err(bad(format!(
+                "--clip '{}': the recorded key poses are named {prefix}1 .. {longest}, longer \
+                 than a key pose name's {} bytes; give a clip name of at most {} bytes",
+                a.clip,
+                armature_core::hierarchy::NAME_CAPACITY,
+                armature_core::hierarchy::NAME_CAPACITY - (longest.len() - a.clip.len())
+            )));
+        }
         if let Some(taken) = setup.rig.pose_names.iter().find(|n| {
             n.strip_prefix(&prefix)
                 .is_some_and(|rest| !rest.is_empty() && rest.bytes().all(|b| b.is_ascii_digit()))

@@ -198,6 +198,22 @@ impl Plan {
                         break n;
                     }
                 }
+            } else if text.len() > armature_core::hierarchy::NAME_CAPACITY {
+                let said = tell(
+                    &mut io,
+                    &format!(
+                        "a key pose name is at most {} bytes ('{}…' is {}): nothing kept; type \
+                         a shorter name",
+                        armature_core::hierarchy::NAME_CAPACITY,
+                        text.chars().take(16).collect::<String>(),
+                        text.len()
+                    ),
+                    &prompt,
+                );
+                if let Err(e) = said {
+                    end = Some(End::Fault(e));
+                }
+                continue;
             } else if taken.contains(text) {
                 let said = tell(
                     &mut io,

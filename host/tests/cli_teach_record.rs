@@ -645,3 +645,41 @@ fn a_capture_that_fails_names_the_servo_that_failed() {
     );
     assert!(!text.contains("servo 11:"), "{text}");
 }
+
+/// A name longer than a rig file allows (31 bytes) is asked again, not written into a
+/// file that would not load.
+#[test]
+fn a_name_too_long_is_asked_again() {
+    let dir = common::scratch_dir("teach-long");
+    let bus = arm_bus(arm_config());
+    let out = dir.join("t.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .arg("teach")
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .arg("--out")
+        .arg(&out)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let long = "x".repeat(32);
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(format!("{long}\nshort\n").as_bytes())
+        .unwrap();
+    let o = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{text}");
+    assert!(
+        text.contains("a key pose name is at most 31 bytes ('xxxxxxxxxxxxxxxx…' is 32)"),
+        "{text}"
+    );
+    let rig = Rig::load(&out).unwrap();
+    assert!(rig.pose_index("short").is_some());
+    assert!(rig.pose_index(&long).is_none());
+}

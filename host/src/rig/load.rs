@@ -350,6 +350,16 @@ impl Loader<'_> {
             if pname.is_empty() {
                 return Err(self.err(kp.name.span(), "key pose name is empty"));
             }
+            if pname.len() > NAME_CAPACITY {
+                return Err(self.err(
+                    kp.name.span(),
+                    format!(
+                        "key pose name is {} bytes long; at most {NAME_CAPACITY} allowed, as for \
+                         joints and clips",
+                        pname.len()
+                    ),
+                ));
+            }
             if names.iter().any(|n| n == pname) {
                 let what = if pname == BASE_POSE_NAME {
                     format!("key pose name '{BASE_POSE_NAME}' is reserved for the base pose")

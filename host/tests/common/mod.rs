@@ -97,6 +97,13 @@ pub fn mistakes() -> Vec<Case> {
             "do not animate",
         ),
         case(
+            "key pose name over 31 bytes",
+            with(&format!("[[key_poses]]\nname = \"{long}\"\n")),
+            12,
+            8,
+            "key pose name is 32 bytes long; at most 31 allowed",
+        ),
+        case(
             "clip naming an unknown key pose",
             with("[[clips]]\nname = \"c\"\nkeyframes = [{ pose = \"nope\", duration = 1 }]\n"),
             13,
