@@ -508,6 +508,24 @@ fn samples_never_replace_the_rig_however_it_is_spelled() {
     assert_eq!(left, ["in.toml"], "no temporary file stays");
 }
 
+/// `armature teach` on `bus` into `out`, its standard input `input` and then closed.
+fn teach_piped(bus: &VirtualBus, out: &Path, input: &[u8]) -> std::process::Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .arg("teach")
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .arg("--out")
+        .arg(out)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input).unwrap();
+    child.wait_with_output().unwrap()
+}
+
 /// Lines piped in at once, one of them not UTF-8: each is one capture (the bad byte shown
 /// as U+FFFD), and the lines after it are not lost.
 #[test]
@@ -515,25 +533,7 @@ fn a_line_that_is_not_utf8_is_one_capture_not_the_end() {
     let dir = common::scratch_dir("teach-bytes");
     let bus = arm_bus(arm_config());
     let out = dir.join("t.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
-        .arg("teach")
-        .arg(rig_path())
-        .arg("--port")
-        .arg(bus.path())
-        .arg("--out")
-        .arg(&out)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(b"one\n\xffx\ntwo\n")
-        .unwrap();
-    let o = child.wait_with_output().unwrap();
+    let o = teach_piped(&bus, &out, b"one\n\xffx\ntwo\n");
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "{err}");
     let rig = Rig::load(&out).unwrap();
@@ -550,20 +550,7 @@ fn a_pose_outside_the_limits_is_kept_and_said() {
     let bus = arm_bus(arm_config());
     assert!(bus.hand(id(12), Ticks(100)));
     let out = dir.join("t.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
-        .arg("teach")
-        .arg(rig_path())
-        .arg("--port")
-        .arg(bus.path())
-        .arg("--out")
-        .arg(&out)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(b"wild\n").unwrap();
-    let o = child.wait_with_output().unwrap();
+    let o = teach_piped(&bus, &out, b"wild\n");
     let text = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{text}");
     assert!(text.contains("kept wild: "), "{text}");
@@ -624,20 +611,7 @@ fn a_capture_that_fails_names_the_servo_that_failed() {
     }
     let bus = arm_bus(config);
     let out = dir.join("t.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
-        .arg("teach")
-        .arg(rig_path())
-        .arg("--port")
-        .arg(bus.path())
-        .arg("--out")
-        .arg(&out)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(b"one\n").unwrap();
-    let o = child.wait_with_output().unwrap();
+    let o = teach_piped(&bus, &out, b"one\n");
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
         text.contains("could not read the arm (servo 13: no answer (timeout))"),
@@ -653,26 +627,8 @@ fn a_name_too_long_is_asked_again() {
     let dir = common::scratch_dir("teach-long");
     let bus = arm_bus(arm_config());
     let out = dir.join("t.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armature"))
-        .arg("teach")
-        .arg(rig_path())
-        .arg("--port")
-        .arg(bus.path())
-        .arg("--out")
-        .arg(&out)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
     let long = "x".repeat(32);
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(format!("{long}\nshort\n").as_bytes())
-        .unwrap();
-    let o = child.wait_with_output().unwrap();
+    let o = teach_piped(&bus, &out, format!("{long}\nshort\n").as_bytes());
     let text = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{text}");
     assert!(

@@ -163,19 +163,17 @@ impl SerialBus {
                     .readings
                     .iter()
                     .any(|r| matches!(r, Reading::Missed(ReadFault::Timeout | ReadFault::Corrupt)));
+                if read.silent() {
+                    self.fast_silences = self.fast_silences.saturating_add(1);
+                    if self.fast_silences >= FAST_READ_SILENCES && !self.fast_answered {
+                        self.fast_allowed = false;
+                    }
+                } else {
+                    self.fast_silences = 0;
+                    self.fast_answered = true;
+                }
             }
             PresentRead::Sync => self.diagnose_next = false,
-        }
-        if read.kind == PresentRead::FastSync {
-            if read.silent() {
-                self.fast_silences = self.fast_silences.saturating_add(1);
-                if self.fast_silences >= FAST_READ_SILENCES && !self.fast_answered {
-                    self.fast_allowed = false;
-                }
-            } else {
-                self.fast_silences = 0;
-                self.fast_answered = true;
-            }
         }
         Some(read)
     }
