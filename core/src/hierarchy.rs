@@ -250,6 +250,11 @@ impl core::error::Error for HierarchyError {}
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Hierarchy<const N: usize> {
     nodes: [HierarchyNode; N],
+    /// Each node's parent index as a bare `u16`, [`Hierarchy::ROOT_SLOT`] for a root: the
+    /// same topology as `nodes`, packed for the passes that walk it every frame (forward
+    /// kinematics reads one 2-byte slot and makes one comparison, `parent < index`, where
+    /// an `Option` inside a 38-byte node costs a load of its tag and a second branch).
+    parents: [u16; N],
     count: usize,
 }
 
@@ -263,10 +268,16 @@ impl<const N: usize> Hierarchy<N> {
     /// Most nodes the hierarchy holds.
     pub const CAPACITY: usize = N;
 
+    /// The parent slot of a root in [`Hierarchy::parent_slots`]: no node has this index
+    /// (a hierarchy holds at most `u16::MAX` nodes, indices below it), so `slot < index`
+    /// is false for a root and true for every other node.
+    pub const ROOT_SLOT: u16 = u16::MAX;
+
     /// An empty hierarchy.
     pub const fn new() -> Self {
         Hierarchy {
             nodes: [HierarchyNode::EMPTY; N],
+            parents: [Self::ROOT_SLOT; N],
             count: 0,
         }
     }
@@ -291,7 +302,9 @@ impl<const N: usize> Hierarchy<N> {
         name: &str,
         parent: Option<u16>,
     ) -> Result<NodeIndex, HierarchyError> {
-        if self.count >= N {
+        // Indices are u16 and the last one is the root slot, so a hierarchy ends below it
+        // whatever its N.
+        if self.count >= N || self.count >= Self::ROOT_SLOT as usize {
             return Err(HierarchyError::Capacity { capacity: N });
         }
         let index = self.count as u16;
@@ -325,6 +338,10 @@ impl<const N: usize> Hierarchy<N> {
             }
             j += 1;
         }
+        self.parents[self.count] = match parent {
+            Some(p) => p,
+            None => Self::ROOT_SLOT,
+        };
         let parent = match parent {
             Some(p) => Some(NodeIndex(p)),
             None => None,
@@ -352,6 +369,13 @@ impl<const N: usize> Hierarchy<N> {
     /// The nodes, in depth order.
     pub fn nodes(&self) -> &[HierarchyNode] {
         &self.nodes[..self.count]
+    }
+
+    /// Each node's parent index in depth order, [`Hierarchy::ROOT_SLOT`] for a root: the
+    /// parents of [`Hierarchy::nodes`], one `u16` each. Every slot is below its own index
+    /// or is the root slot, so `usize::from(slot) < index` tells a child from a root.
+    pub fn parent_slots(&self) -> &[u16] {
+        &self.parents[..self.count]
     }
 
     /// The node at `index`, if there is one.
@@ -426,6 +450,21 @@ mod tests {
         Ok(h) => h,
         Err(_) => panic!("bad specs"),
     };
+
+    #[test]
+    fn parent_slots_are_the_nodes_parents_with_roots_above_every_index() {
+        // Written from the specs, not from `nodes`: two roots, a deep child, a late root.
+        let mut h: Hierarchy<8> = Hierarchy::from_specs(&SPECS).unwrap();
+        h.push("second_root", None).unwrap();
+        h.push("under_second", Some(5)).unwrap();
+        let root = Hierarchy::<8>::ROOT_SLOT;
+        assert_eq!(h.parent_slots(), &[root, 0, 0, 1, 3, root, 5]);
+        for (i, slot) in h.parent_slots().iter().enumerate() {
+            let is_child = usize::from(*slot) < i;
+            assert_eq!(is_child, !h.nodes()[i].is_root(), "node {i}");
+        }
+        assert!(Hierarchy::<4>::new().parent_slots().is_empty());
+    }
 
     #[test]
     fn queries() {

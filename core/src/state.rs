@@ -288,12 +288,12 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
         let base = pool.base_pose().spatial_poses;
         let channels = pool.all_channels();
         let order = pool.euler_order();
-        let nodes = self.hierarchy.nodes();
+        let parents = self.hierarchy.parent_slots();
         let n = self
             .count()
             .min(base.len())
             .min(channels.len())
-            .min(nodes.len());
+            .min(parents.len());
         let built = self.built.0 == Some(order);
         // Which nodes' object matrices this pass rebuilt (their children's must follow).
         let mut moved = [false; N];
@@ -338,14 +338,18 @@ impl<'h, const N: usize> HierarchyState<'h, N> {
                 local.translation = l.translation;
                 local.transform = l.transform_in(order);
             }
-            // Phase 4 when the local matrix or the parent's object matrix changed.
-            let parent = nodes[i].parent.map(NodeIndex::get);
-            if changed || parent.is_some_and(|p| moved[p]) {
+            // Phase 4 when the local matrix or the parent's object matrix changed. A root's
+            // slot is above every index, so `p < i` alone tells a child (as in
+            // forward_kinematics) and proves `done[p]` in bounds.
+            let p = usize::from(parents[i]);
+            let child = p < i;
+            if changed || (child && moved[p]) {
                 moved[i] = true;
                 let (done, rest) = self.object.split_at_mut(i);
-                rest[0].transform = match parent {
-                    None => local.transform,
-                    Some(p) => done[p].transform.mul_affine(&local.transform),
+                rest[0].transform = if child {
+                    done[p].transform.mul_affine(&local.transform)
+                } else {
+                    local.transform
                 };
             }
         }

@@ -48,18 +48,20 @@ pub fn forward_kinematics<const N: usize>(
     object: &mut [SpatialPose],
 ) {
     let count = hierarchy.count().min(local.len()).min(object.len());
-    let nodes = &hierarchy.nodes()[..count];
+    let parents = &hierarchy.parent_slots()[..count];
     let local = &local[..count];
     let object = &mut object[..count];
     for i in 0..count {
         // Parents come before their children (the hierarchy guarantees it), so the parent's
-        // matrix is final. The test `p < i` is the one indexing would make anyway; made
-        // here, it lets the compiler drop the bounds check, and a parent out of order
-        // (which no hierarchy holds) counts as a root rather than panicking.
+        // matrix is final. The one test `p < i` tells a child from a root (whose slot is
+        // `ROOT_SLOT`, above every index) and is the one indexing would make anyway: made
+        // here, it lets the compiler drop the bounds check.
         let l = &local[i].transform;
-        let m = match nodes[i].parent {
-            Some(p) if p.get() < i => object[p.get()].transform.mul_affine(l),
-            _ => *l,
+        let p = usize::from(parents[i]);
+        let m = if p < i {
+            object[p].transform.mul_affine(l)
+        } else {
+            *l
         };
         object[i].transform = m;
     }
