@@ -224,6 +224,7 @@ fn trial(case: &Case, rate_hz: f64, seconds: f64) -> anyhow::Result<Trial> {
         read_every: 1,
         // Every short read is counted, none ends the run: the search wants the count.
         max_missed_reads: u32::MAX,
+        record_sends: false,
     };
     // Collisions in the setup (a broadcast ping's replies, say) are not the loop's.
     let collisions_before: u64 = buses.sims().iter().map(VirtualBus::collisions).sum();

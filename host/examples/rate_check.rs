@@ -2,9 +2,12 @@
 //! --duration 60` does to the clock, against the built-in virtual bus. It calls the same
 //! [`stream::check_servos`], [`stream::enable_torque`] and [`stream::stream`] as the command, with the command's defaults
 //! (lerp, a Sync Read every 10th frame, torque held), real sleeping on absolute deadlines,
-//! and prints from [`Summary::send_times_s`]: the achieved rate, the period error
-//! |actual period − planned period| (p50, p99, max), each frame's lateness against its
-//! deadline, the cumulative drift (last send time − planned time of the last frame), the
+//! and prints from [`Summary::sends`] (asked for with [`PlayOptions::record_sends`]): the
+//! achieved rate, the period error |actual period − planned period| (p50, p99, max), each
+//! frame's lateness against its own deadline (a frame dropped because the loop fell behind
+//! moves the later frames' deadlines with their indices, so it is counted once, as dropped,
+//! not as every later frame late), the cumulative drift (last send time − planned time of
+//! the last frame), the frames dropped, the
 //! late frames (more than half a period behind), and the long gaps between sends, split by
 //! whether a Sync Read ran in them, with the Sync Reads the virtual servos received against
 //! those the play needed (streaming never retries a read, so they should agree). `bench/streaming/run.sh` runs it.
@@ -20,7 +23,7 @@
 use anyhow::{ensure, Context as _};
 use armature::rig::Rig;
 use armature::signals::Stop;
-use armature::stream::{self, OnExit, PlayLength, PlayOptions, StopReason, Summary};
+use armature::stream::{self, OnExit, PlayLength, PlayOptions, SentFrame, StopReason, Summary};
 use armature::virtual_bus;
 use armature_core::dynamixel::Instruction;
 use armature_core::state::InterpolationMode;
@@ -70,6 +73,8 @@ fn sorted(mut v: Vec<f64>) -> Vec<f64> {
 /// The timing figures of one run of send times (seconds from the first deadline).
 struct Figures {
     frames: usize,
+    /// Frames planned but skipped (the gaps in the sent frames' indices).
+    dropped: u64,
     achieved_hz: f64,
     /// |period − planned| p50, p99, max, µs.
     period_error_us: [f64; 3],
@@ -84,19 +89,21 @@ struct Figures {
 }
 
 impl Figures {
-    fn of(t: &[f64], period: f64, read_every: u32) -> Figures {
+    fn of(sends: &[SentFrame], period: f64, read_every: u32) -> Figures {
+        let t: Vec<f64> = sends.iter().map(|s| s.at_s).collect();
         let errors = sorted(
             t.windows(2)
                 .map(|w| ((w[1] - w[0]) - period).abs() * 1e6)
                 .collect(),
         );
         let lateness = sorted(
-            t.iter()
-                .enumerate()
-                .map(|(k, &at)| (at - k as f64 * period) * 1e6)
+            sends
+                .iter()
+                .map(|s| (s.at_s - s.frame as f64 * period) * 1e6)
                 .collect(),
         );
         let last = t.len() - 1;
+        let last_frame = sends[last].frame;
         let three = |v: &[f64]| [percentile(v, 0.50), percentile(v, 0.99), v[v.len() - 1]];
         // Frame k's Sync Read (if it has one) runs between its send and frame k + 1's, so a
         // slow or retried read shows as a gap after a read frame; the others are the
@@ -117,10 +124,11 @@ impl Figures {
         }
         Figures {
             frames: t.len(),
+            dropped: last_frame + 1 - t.len() as u64,
             achieved_hz: last as f64 / t[last],
             period_error_us: three(&errors),
             lateness_us: three(&lateness),
-            drift_us: (t[last] - last as f64 * period) * 1e6,
+            drift_us: (t[last] - last_frame as f64 * period) * 1e6,
             // As `stream` counts them: more than half a period behind the deadline.
             late_frames: lateness.iter().filter(|&&l| l > period / 2.0 * 1e6).count(),
             gaps_after_read: after_read,
@@ -130,7 +138,7 @@ impl Figures {
 }
 
 /// Sleeps to `frames` absolute deadlines `period` apart and records when each woke.
-fn bare_sleep_loop(frames: u64, period: Duration) -> Vec<f64> {
+fn bare_sleep_loop(frames: u64, period: Duration) -> Vec<SentFrame> {
     let start = Instant::now();
     let mut times = Vec::with_capacity(frames as usize);
     for k in 0..frames {
@@ -139,7 +147,10 @@ fn bare_sleep_loop(frames: u64, period: Duration) -> Vec<f64> {
         if deadline > now {
             std::thread::sleep(deadline - now);
         }
-        times.push(start.elapsed().as_secs_f64());
+        times.push(SentFrame {
+            frame: k,
+            at_s: start.elapsed().as_secs_f64(),
+        });
     }
     times
 }
@@ -180,6 +191,7 @@ fn main() -> anyhow::Result<()> {
         on_exit: OnExit::Hold,
         read_every: args.read_every,
         max_missed_reads: 10,
+        record_sends: true,
     };
     eprintln!(
         "rate_check: streaming {} s at {} Hz to {} virtual servos on {}, then {} s of a bare \
@@ -207,7 +219,7 @@ fn main() -> anyhow::Result<()> {
         matches!(s.reason, StopReason::Finished),
         "streaming was interrupted"
     );
-    ensure!(s.send_times_s.len() >= 2, "too few frames for a period");
+    ensure!(s.sends.len() >= 2, "too few frames for a period");
     // The simulator heard every read (a Fast Sync Read where the servos take it, as the virtual
     // ones do): one per read frame, as streaming never retries.
     let sim = sim.context("no virtual bus")?;
@@ -227,7 +239,7 @@ fn main() -> anyhow::Result<()> {
         0
     };
     let period = 1.0 / args.rate;
-    let play = Figures::of(&s.send_times_s, period, args.read_every);
+    let play = Figures::of(&s.sends, period, args.read_every);
     let base_frames = (args.baseline_seconds * args.rate).round() as u64 + 1;
     let base = (args.baseline_seconds > 0.0).then(|| {
         Figures::of(
@@ -262,6 +274,10 @@ fn main() -> anyhow::Result<()> {
     println!("| figure | play | bare sleep loop |");
     println!("| --- | ---: | ---: |");
     row("frames sent", &|f| f.frames.to_string());
+    row(
+        "frames dropped (the loop a period behind skips to the current deadline)",
+        &|f| f.dropped.to_string(),
+    );
     row(&format!("achieved rate (planned {} Hz)", args.rate), &|f| {
         format!("{:.3} Hz", f.achieved_hz)
     });

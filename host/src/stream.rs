@@ -118,6 +118,20 @@ pub struct PlayOptions {
     pub read_every: u32,
     /// Consecutive failed reads of one servo that end the stream (at least 1).
     pub max_missed_reads: u32,
+    /// Keep every frame's send instant in [`Summary::sends`], for timing studies (the
+    /// rate check). Off for `play`: a stream may run a day at 10 kHz, and 16 bytes a frame
+    /// would then hold 13 GB.
+    pub record_sends: bool,
+}
+
+/// One frame as it was sent, kept when [`PlayOptions::record_sends`] asks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SentFrame {
+    /// The frame's index in the stream, counting the dropped ones: its deadline is
+    /// `frame / rate` after the first frame's.
+    pub frame: u64,
+    /// When it was sent, seconds after the first frame.
+    pub at_s: f64,
 }
 
 /// Why a stream could not start or did not finish.
@@ -267,8 +281,9 @@ pub struct Summary {
     pub achieved_hz: f64,
     /// Frames sent after their deadline by more than half a period.
     pub late_frames: u64,
-    /// Send instants relative to the first frame, seconds (for period statistics).
-    pub send_times_s: Vec<f64>,
+    /// Every frame sent, with its index and instant, when [`PlayOptions::record_sends`]
+    /// asked; empty otherwise.
+    pub sends: Vec<SentFrame>,
     /// What the goal shaper did, frame by frame.
     pub goals: GoalCounts,
     /// Sync Reads requested.

@@ -54,6 +54,7 @@ fn closed_loop(bus: &mut SerialBus, rig: &Rig, frames: u64) -> stream::Summary {
         // A shared machine may stall a reply past a frame now and then; this is about
         // which instruction goes out, not about every reply arriving.
         max_missed_reads: 1000,
+        record_sends: false,
     };
     let s = stream::stream(
         bus,

@@ -50,6 +50,7 @@ fn options(frames: u64, read_every: u32, on_exit: OnExit) -> PlayOptions {
         on_exit,
         read_every,
         max_missed_reads: 1000,
+        record_sends: false,
     }
 }
 

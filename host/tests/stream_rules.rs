@@ -53,6 +53,7 @@ fn options(clip: u16, rate_hz: f64, frames: u64, read_every: u32, max_missed: u3
         on_exit: OnExit::Hold,
         read_every,
         max_missed_reads: max_missed,
+        record_sends: false,
     }
 }
 
@@ -223,6 +224,56 @@ proptest! {
             let due = Duration::from_secs_f64(k as f64 / rate);
             let off = t.abs_diff(due);
             prop_assert!(off < Duration::from_micros(2), "frame {k} at {t:?}, due {due:?}");
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Asked to, a stream keeps each frame it sent with that frame's own index, so that a
+    /// frame dropped after a stall is one gap in the indices, and every later frame is
+    /// measured against its own deadline: sent at it or after, within a period (the loop
+    /// skips to the latest deadline passed). Not asked to, it keeps nothing, however long
+    /// it runs: `play` may stream for a day.
+    #[test]
+    fn recorded_sends_carry_their_own_deadlines_and_nothing_is_kept_unasked(
+        rate in 10.0f64..400.0,
+        frames in 40u64..200,
+        stalls in prop::collection::vec((0u64..200, 1u32..25), 0..6),
+    ) {
+        let rig = arm();
+        let start: Vec<Ticks> = rig.servo_map.iter().map(|s| s.limit_ticks().min).collect();
+        let period = Duration::from_secs_f64(1.0 / rate);
+        let stalls: HashMap<u64, u32> = stalls.into_iter().collect();
+        for record in [true, false] {
+            let clock = VirtualClock::new();
+            let stalls = stalls.clone();
+            let mut bus = MockBus::new(servos(&rig, &start)).with_clock(
+                clock.clone(),
+                Box::new(move |n| period * stalls.get(&n).copied().unwrap_or(0)),
+                Box::new(|_| Duration::ZERO),
+            );
+            let opts = PlayOptions { record_sends: record, ..options(0, rate, frames, 0, 10) };
+            let s = run(&mut bus, &rig, &opts, &start, &clock);
+            prop_assert!(matches!(s.reason, StopReason::Finished), "{:?}", s.reason);
+            if !record {
+                prop_assert!(s.sends.is_empty() && s.sends.capacity() == 0);
+                continue;
+            }
+            prop_assert_eq!(s.sends.len() as u64, s.frames_sent);
+            prop_assert_eq!(s.sends.first().map(|f| f.frame), Some(0));
+            prop_assert_eq!(s.sends.last().map(|f| f.frame), Some(frames - 1));
+            let gaps: u64 = s.sends.windows(2).map(|w| w[1].frame - w[0].frame - 1).sum();
+            prop_assert_eq!(gaps, s.frames_dropped);
+            for f in &s.sends {
+                let late = f.at_s - f.frame as f64 / rate;
+                prop_assert!(late > -1e-9, "frame {} sent {late} s early", f.frame);
+                // The last frame is always sent, however late the loop is by then.
+                if f.frame + 1 < frames {
+                    prop_assert!(late < 1.0 / rate, "frame {} sent {late} s late", f.frame);
+                }
+            }
         }
     }
 }

@@ -97,6 +97,7 @@ pub(crate) fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
         on_exit: a.on_exit,
         read_every: a.read_every,
         max_missed_reads: a.max_missed_reads,
+        record_sends: false,
     };
     let before = armed.buses.counters();
     let bar = progress::bar(frames);

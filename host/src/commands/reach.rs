@@ -177,6 +177,7 @@ pub(crate) fn reach(a: cli::ReachArgs) -> Result<u8, Failure> {
         on_exit: a.on_exit,
         read_every: 10,
         max_missed_reads: 10,
+        record_sends: false,
     };
     let summary = stream::stream(
         armed.bus(),

@@ -6,8 +6,8 @@
 use super::feedback::Feedback;
 use super::lanes::Lane;
 use super::{
-    Bus, FrameReport, HostLayer, HostPlayer, PlayLength, PlayOptions, StreamError, Summary,
-    MAX_FRAMES,
+    Bus, FrameReport, HostLayer, HostPlayer, PlayLength, PlayOptions, SentFrame, StreamError,
+    Summary, MAX_FRAMES,
 };
 use crate::bus::BusError;
 use crate::clock::Clock;
@@ -96,7 +96,9 @@ pub(super) fn run_frames(
         missed_in_a_row: vec![0; ids.len()],
         ids: ids.clone(),
     };
-    summary.send_times_s.reserve(frames.min(1 << 20) as usize);
+    if opts.record_sends {
+        summary.sends.reserve(frames.min(1 << 20) as usize);
+    }
     let start = clock.now();
     let mut k: u64 = 0;
     let mut stepped_to: u64 = 0;
@@ -132,7 +134,12 @@ pub(super) fn run_frames(
         summary.frames_sent += 1;
         summary.goals = player.stage().counts();
         let elapsed = sent_at.duration_since(start);
-        summary.send_times_s.push(elapsed.as_secs_f64());
+        if opts.record_sends {
+            summary.sends.push(SentFrame {
+                frame: k,
+                at_s: elapsed.as_secs_f64(),
+            });
+        }
         summary.elapsed = elapsed;
         summary.last_goals.clear();
         summary.last_goals.extend_from_slice(player.goals());

@@ -67,7 +67,7 @@ pub fn stream_buses(
         elapsed: Duration::ZERO,
         achieved_hz: 0.0,
         late_frames: 0,
-        send_times_s: Vec::new(),
+        sends: Vec::new(),
         goals: GoalCounts::default(),
         reads: 0,
         missed_replies: 0,
