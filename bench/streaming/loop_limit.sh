@@ -45,3 +45,16 @@ echo "Machine: ${cpu:-unknown CPU}, $(nproc) cores, Linux $(uname -r); $(date -u
 echo
 "${prefix[@]}" target/release/examples/loop_limit --seconds "$seconds" --probe-seconds "$probe" \
   --return-delays "$delays" --python "$venv/bin/python"
+
+# The machine's floor, measured by a loop with no work and none of armature's code
+# (wakeup_floor.c), under the same policy: beside the late frames above, what this machine
+# does to a thread that only sleeps, or only spins.
+if command -v cc >/dev/null; then
+  cc -O2 -o target/wakeup_floor bench/streaming/wakeup_floor.c
+  echo
+  echo "The machine's floor (\`bench/streaming/wakeup_floor.c\`, $policy): a C loop that only sleeps to 1 kHz deadlines, then one that only spins."
+  echo
+  echo "| loop | count | over 100 µs late (apart) | over half a period (500 µs) | worst |"
+  echo "| --- | ---: | ---: | ---: | ---: |"
+  "${prefix[@]}" target/wakeup_floor 1000 "$seconds"
+fi
