@@ -1,7 +1,7 @@
-//! The signals that end a command (SIGINT from Ctrl-C, SIGTERM, SIGHUP), turned into a
-//! stop request that streaming loops check between frames and that wakes their sleeps at
-//! once, so the exit policy runs within a frame of the signal and the command exits with
-//! 128 plus the signal's number.
+//! The signals that end a command (SIGINT from Ctrl-C, SIGQUIT from Ctrl-\\, SIGTERM,
+//! SIGHUP), turned into a stop request that streaming loops check between frames and that
+//! wakes their sleeps at once, so the exit policy runs within a frame of the signal and the
+//! command exits with 128 plus the signal's number.
 //!
 //! The handler itself only records the signal (through `signal-hook`, whose handlers are
 //! async-signal-safe); a thread turns it into a condition variable's notification.
@@ -18,6 +18,9 @@ pub enum Signal {
     Terminate,
     /// SIGHUP (the terminal went away).
     Hangup,
+    /// SIGQUIT (Ctrl-\\): a terminal's other stop key. Its default action would end the
+    /// process on the spot, torque left as it was, so it is caught as the others are.
+    Quit,
 }
 
 impl Signal {
@@ -27,6 +30,7 @@ impl Signal {
             Signal::Interrupt => 130,
             Signal::Terminate => 143,
             Signal::Hangup => 129,
+            Signal::Quit => 131,
         }
     }
 
@@ -36,6 +40,7 @@ impl Signal {
             Signal::Interrupt => "interrupted",
             Signal::Terminate => "terminated",
             Signal::Hangup => "hung up",
+            Signal::Quit => "quit",
         }
     }
 
@@ -45,6 +50,7 @@ impl Signal {
             Signal::Interrupt => "SIGINT",
             Signal::Terminate => "SIGTERM",
             Signal::Hangup => "SIGHUP",
+            Signal::Quit => "SIGQUIT",
         }
     }
 
@@ -53,6 +59,7 @@ impl Signal {
             signal_hook::consts::SIGINT => Some(Signal::Interrupt),
             signal_hook::consts::SIGTERM => Some(Signal::Terminate),
             signal_hook::consts::SIGHUP => Some(Signal::Hangup),
+            signal_hook::consts::SIGQUIT => Some(Signal::Quit),
             _ => None,
         }
     }
@@ -70,11 +77,12 @@ impl Stop {
         Stop::default()
     }
 
-    /// A stop request raised by SIGINT, SIGTERM and SIGHUP from now on.
+    /// A stop request raised by SIGINT, SIGQUIT, SIGTERM and SIGHUP from now on.
     pub fn on_signals() -> std::io::Result<Stop> {
-        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
         let stop = Stop::new();
-        let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])?;
+        let mut signals =
+            signal_hook::iterator::Signals::new([SIGINT, SIGQUIT, SIGTERM, SIGHUP])?;
         let raised = stop.clone();
         std::thread::Builder::new()
             .name("signals".into())

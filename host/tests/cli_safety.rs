@@ -278,8 +278,13 @@ fn streaming(bus: &VirtualBus) -> std::process::Child {
 }
 
 #[test]
-fn sigterm_and_sighup_end_the_stream_with_their_own_codes_after_the_exit_policy() {
-    for (signal, code, words) in [("-TERM", 143, "terminated"), ("-HUP", 129, "hung up")] {
+fn sigterm_sighup_and_sigquit_end_the_stream_with_their_own_codes_after_the_exit_policy() {
+    // SIGQUIT is Ctrl-\ at a terminal: by default it would end the process with torque on.
+    for (signal, code, words) in [
+        ("-TERM", 143, "terminated"),
+        ("-HUP", 129, "hung up"),
+        ("-QUIT", 131, "quit"),
+    ] {
         let bus = sim("");
         let child = streaming(&bus);
         let started = Instant::now();
@@ -345,6 +350,7 @@ fn a_signal_during_the_servo_check_ends_it_with_the_signals_code() {
         ("-INT", 130, "interrupted (SIGINT)"),
         ("-TERM", 143, "terminated (SIGTERM)"),
         ("-HUP", 129, "hung up (SIGHUP)"),
+        ("-QUIT", 131, "quit (SIGQUIT)"),
     ] {
         let bus = VirtualBus::start(BusConfig::new(&[200], &XM430_W350).unwrap()).unwrap();
         let mut child = armature()

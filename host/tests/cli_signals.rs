@@ -358,6 +358,7 @@ fn end_viewer(how: End, with_port: bool) {
         End::CtrlC => 130,
         End::Signal(libc::SIGTERM) => 143,
         End::Signal(libc::SIGHUP) => 129,
+        End::Signal(libc::SIGQUIT) => 131,
         End::Signal(s) => panic!("no exit code for signal {s}"),
     };
     assert_eq!(code, Some(want), "{how:?}, port {with_port}:\n{screen}");
@@ -409,6 +410,11 @@ fn sigterm_ends_the_viewer_with_143() {
 #[test]
 fn sighup_ends_the_viewer_with_129() {
     end_viewer(End::Signal(libc::SIGHUP), true);
+}
+
+#[test]
+fn sigquit_ends_the_viewer_with_131_after_restoring_the_terminal() {
+    end_viewer(End::Signal(libc::SIGQUIT), true);
 }
 
 #[test]

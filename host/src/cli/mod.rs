@@ -26,8 +26,9 @@ pub use values::*;
                   and streams the joint angles to ROBOTIS Dynamixel servos over Protocol 2.0. \
                   Without --port, `play` streams to a built-in virtual servo bus.\n\n\
                   Exit codes: 0 success; 1 a failure while running (bus fault, missing servo, \
-                  a write that failed); 2 bad input (arguments, rig file); 130, 143, 129 ended \
-                  by SIGINT (Ctrl-C), SIGTERM, SIGHUP, after the exit policy ran.",
+                  a write that failed); 2 bad input (arguments, rig file); 130, 131, 143, 129 \
+                  ended by SIGINT (Ctrl-C), SIGQUIT (Ctrl-\\), SIGTERM, SIGHUP, after the exit \
+                  policy ran.",
     after_help = "Examples:\n  armature play rigs/openmanipulator-x.toml\n  armature pose rigs/openmanipulator-x.toml --key reach_forward\n  armature ports\n  armature scan --port /dev/ttyUSB0"
 )]
 pub struct Cli {
