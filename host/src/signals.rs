@@ -81,8 +81,7 @@ impl Stop {
     pub fn on_signals() -> std::io::Result<Stop> {
         use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
         let stop = Stop::new();
-        let mut signals =
-            signal_hook::iterator::Signals::new([SIGINT, SIGQUIT, SIGTERM, SIGHUP])?;
+        let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGQUIT, SIGTERM, SIGHUP])?;
         let raised = stop.clone();
         std::thread::Builder::new()
             .name("signals".into())
