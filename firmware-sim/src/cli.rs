@@ -175,6 +175,7 @@ impl SimArgs {
             faults,
             seed: self.seed,
             hands,
+            ..BusConfig::default()
         };
         config.validate()?;
         Ok(config)

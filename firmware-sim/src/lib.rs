@@ -38,7 +38,7 @@ pub use bus::mock;
 pub use bus::mock::{MockClock, MockPort};
 pub use bus::{
     parse_hand_file, BusConfig, Clock, FaultEvent, HandPath, LoggedInstruction, ManualClock,
-    ServoConfig, SystemClock, VirtualBus,
+    ServoConfig, SystemClock, VirtualBus, HISTORY, UNREAD_HISTORY,
 };
 pub use cli::SimArgs;
 pub use error::SimError;

@@ -54,7 +54,9 @@ fn main() -> ExitCode {
         note!("armature-sim: cannot handle signals: {e}");
         return ExitCode::FAILURE;
     }
-    let mut bus = match VirtualBus::start(config.clone()) {
+    // Nothing in this process reads the bus's records: keep only the last few.
+    let mut bus = match VirtualBus::start(config.clone().with_history(armature_sim::UNREAD_HISTORY))
+    {
         Ok(b) => b,
         Err(e) => {
             note!("armature-sim: {e}");

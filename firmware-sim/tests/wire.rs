@@ -237,3 +237,33 @@ fn an_instruction_over_a_pending_reply_counts_as_a_collision() {
     assert_eq!(q.read_status_response(3).unwrap().packet_id(), 1);
     assert_eq!(quick.collisions(), 0);
 }
+
+/// A bus keeps the most recent entries of its records, as many as its configuration says:
+/// the command line's built-in bus keeps a few, since nothing reads them there.
+#[test]
+fn a_bus_keeps_as_many_recent_records_as_configured() {
+    for (history, want) in [
+        (armature_sim::HISTORY, vec![1, 2, 1, 2, 1, 2, 1, 2]),
+        (3, vec![2, 1, 2]),
+        (0, vec![]),
+    ] {
+        let bus = start(
+            BusConfig::new(&[1, 2], &XM430_W350)
+                .unwrap()
+                .with_history(history),
+        );
+        let mut c = open(&bus);
+        for _ in 0..4 {
+            for servo in [1, 2] {
+                assert_eq!(c.ping(servo).unwrap().motor_id, servo);
+            }
+        }
+        let pinged: Vec<u8> = bus
+            .log()
+            .iter()
+            .filter(|e| e.instruction == dxl::Instruction::Ping)
+            .map(|e| e.id.get())
+            .collect();
+        assert_eq!(pinged, want, "history {history}");
+    }
+}

@@ -85,7 +85,10 @@ pub fn open(
             if armature_core::dynamixel::control_table::baud_code(baud).is_none() {
                 return Err(OpenError::Bus(BusError::UnsupportedBaud { baud }));
             }
-            let sim = VirtualBus::start(config_for(rig, baud))?;
+            // The command never reads the bus's records: keep only the last few.
+            let sim = VirtualBus::start(
+                config_for(rig, baud).with_history(armature_sim::UNREAD_HISTORY),
+            )?;
             let bus = SerialBus::open(sim.path(), baud)?;
             Ok((bus, Some(sim)))
         }

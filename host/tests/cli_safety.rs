@@ -340,6 +340,35 @@ fn a_closed_output_after_torque_on_runs_the_exit_policy() {
     }
 }
 
+/// A reader that goes away after the start, while nothing is written, makes the summary at
+/// the end fail: what the exit policy did is in that summary, so it is said on stderr too.
+#[test]
+fn a_summary_that_cannot_be_written_still_says_what_the_exit_policy_did() {
+    let bus = sim("");
+    let mut child = armature()
+        .arg("play")
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .args(["--duration", "1", "--on-exit", "release"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut reader = BufReader::new(child.stdout.take().unwrap());
+    for _ in 0..2 {
+        let mut line = String::new();
+        reader.read_line(&mut line).unwrap();
+    }
+    drop(reader);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("cannot write to standard output"), "{err}");
+    assert!(err.contains("armature: torque released"), "{err}");
+    assert!(torque_of(&bus).iter().all(|t| *t == Some(0)));
+}
+
 /// A signal while the servos are pinged (here the humanoid's 46, none of them on the bus,
 /// each ping waiting out its timeout and retries: half a minute in all) ends the command
 /// with the signal's own code before any torque changes, not after the last ping.
@@ -417,6 +446,35 @@ fn a_servo_that_stops_answering_is_named_alone_under_fast_sync_read() {
             assert_eq!(t, Some(0), "servo {i} released");
         }
     }
+}
+
+/// Released, a servo that had shut itself down mid-stream is where the policy wants it
+/// (limp), but it did not follow the motion, and with no reads (`--read-every 0`) nothing
+/// else noticed: the summary names it and the command fails.
+#[test]
+fn release_names_a_servo_that_shut_down_during_the_stream_and_fails() {
+    let bus = sim("overheating@12:after=30");
+    let out = play(
+        &bus,
+        &[
+            "--duration",
+            "2",
+            "--read-every",
+            "0",
+            "--on-exit",
+            "release",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let all = text(&out);
+    assert!(
+        all.contains(
+            "torque released; servo 12 (overheating) had shut down on its hardware error \
+             before the end (so did not do what was asked of it) and stays limp until rebooted"
+        ),
+        "{all}"
+    );
+    assert!(torque_of(&bus).iter().all(|t| *t == Some(0)), "{all}");
 }
 
 /// A servo that shuts itself down on a hardware error (overload: Dynamixel's Shutdown

@@ -6,6 +6,7 @@ use armature_core::dynamixel::control_table::{baud_code, Model, XM430_W350};
 use armature_core::dynamixel::{self as dxl, ServoId};
 
 use super::hand::HandPath;
+use super::log::HISTORY;
 use crate::fault::{Fault, FaultTarget};
 use crate::SimError;
 
@@ -34,6 +35,10 @@ pub struct BusConfig {
     pub seed: u64,
     /// Paths the hand moves servos along while their torque is off (at most one a servo).
     pub hands: Vec<HandPath>,
+    /// How many of the most recent entries the bus's records keep (its log, each servo's
+    /// goals, the faults): [`HISTORY`] by default, [`UNREAD_HISTORY`](super::UNREAD_HISTORY) for a bus nobody
+    /// inspects.
+    pub history: usize,
 }
 
 impl Default for BusConfig {
@@ -49,6 +54,7 @@ impl Default for BusConfig {
             faults: Vec::new(),
             seed: 0,
             hands: Vec::new(),
+            history: HISTORY,
         }
     }
 }
@@ -80,6 +86,12 @@ impl BusConfig {
     /// Sets the baud rate.
     pub fn with_baud(mut self, baud: u32) -> BusConfig {
         self.baud = baud;
+        self
+    }
+
+    /// Keeps the most recent `entries` of each record (0: none).
+    pub fn with_history(mut self, entries: usize) -> BusConfig {
+        self.history = entries;
         self
     }
 

@@ -1,7 +1,7 @@
 //! What a virtual bus records for its callers to inspect afterwards: every instruction frame
 //! it received, every Goal Position each servo accepted and every fault that struck, kept
-//! as the most recent [`HISTORY`] entries so a simulator left streaming for hours does not
-//! grow without bound. It only holds records; what is recorded, and when, is the bus
+//! as the most recent entries ([`HISTORY`] unless the bus's configuration says otherwise)
+//! so a simulator left streaming for hours does not grow without bound. It only holds records; what is recorded, and when, is the bus
 //! thread's business.
 
 use std::collections::VecDeque;
@@ -11,9 +11,14 @@ use armature_core::dynamixel::{Instruction, ServoId};
 
 use crate::fault::{FaultKind, Garbling};
 
-/// Entries kept in the log, each servo's goal list and the fault record: the most recent
-/// ones, so a simulator left streaming for hours does not grow without bound.
+/// Entries kept in the log, each servo's goal list and the fault record by default: the
+/// most recent ones, so a simulator left streaming for hours does not grow without bound.
 pub const HISTORY: usize = 1 << 18;
+
+/// Entries kept by a bus that nobody inspects (the command line's built-in bus, the
+/// standalone simulator): at [`HISTORY`] the log alone reaches tens of MB (about 40 MB for
+/// a five-servo arm, 130 MB for the humanoid), for records no one reads.
+pub const UNREAD_HISTORY: usize = 64;
 
 /// One instruction frame the bus received.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -42,19 +47,28 @@ pub struct FaultEvent {
     pub garbling: Option<Garbling>,
 }
 
-/// The most recent [`HISTORY`] entries of something.
-pub(super) struct History<T>(VecDeque<T>);
+/// The most recent entries of something, at most its capacity (0: none kept).
+pub(super) struct History<T> {
+    items: VecDeque<T>,
+    capacity: usize,
+}
 
 impl<T: Clone> History<T> {
-    pub(super) fn new() -> History<T> {
-        History(VecDeque::new())
+    pub(super) fn new(capacity: usize) -> History<T> {
+        History {
+            items: VecDeque::new(),
+            capacity,
+        }
     }
 
     pub(super) fn push(&mut self, item: T) {
-        if self.0.len() >= HISTORY {
-            self.0.pop_front();
+        if self.capacity == 0 {
+            return;
         }
-        self.0.push_back(item);
+        if self.items.len() >= self.capacity {
+            self.items.pop_front();
+        }
+        self.items.push_back(item);
     }
 
     pub(super) fn extend(&mut self, items: impl IntoIterator<Item = T>) {
@@ -64,6 +78,6 @@ impl<T: Clone> History<T> {
     }
 
     pub(super) fn to_vec(&self) -> Vec<T> {
-        self.0.iter().cloned().collect()
+        self.items.iter().cloned().collect()
     }
 }

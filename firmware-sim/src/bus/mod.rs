@@ -29,7 +29,7 @@ mod server;
 pub use clock::{Clock, ManualClock, SystemClock};
 pub use config::{BusConfig, ServoConfig};
 pub use hand::{parse_hand_file, HandPath, MAX_TIME_S as MAX_HAND_TIME_S};
-pub use log::{FaultEvent, LoggedInstruction, HISTORY};
+pub use log::{FaultEvent, LoggedInstruction, HISTORY, UNREAD_HISTORY};
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -167,11 +167,13 @@ impl VirtualBus {
             .map(|s| config.hands.iter().find(|h| h.id() == s.id).cloned())
             .collect();
         let shared = Arc::new(Mutex::new(Shared {
-            goals: (0..servos.len()).map(|_| History::new()).collect(),
+            goals: (0..servos.len())
+                .map(|_| History::new(config.history))
+                .collect(),
             hands,
             servos,
-            log: History::new(),
-            faults: History::new(),
+            log: History::new(config.history),
+            faults: History::new(config.history),
             collisions: 0,
         }));
         let mut server = Server::new(Arc::clone(&shared), Arc::clone(&clock), config, code);

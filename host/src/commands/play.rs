@@ -130,6 +130,10 @@ pub(crate) fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
     let policy_failed = !summary.exit_policy.reached_all;
     match summary.reason {
         StopReason::Finished => {
+            if printed.is_err() {
+                // The summary, which says what the exit policy did, went nowhere.
+                note(&summary.exit_policy.text);
+            }
             printed?;
             Ok(if policy_failed { EXIT_FAILURE } else { 0 })
         }

@@ -11,7 +11,8 @@ use armature_core::dynamixel::ServoId;
 pub struct ExitPolicyReport {
     /// In words, for the terminal.
     pub text: String,
-    /// True when every servo is as the policy says (false when some could not be reached).
+    /// True when every servo is as the policy says and none had shut itself down on a
+    /// hardware error (false when some could not be reached, or did not follow the motion).
     pub reached_all: bool,
 }
 
@@ -77,9 +78,37 @@ pub fn apply_exit_policy_to(
                     break;
                 }
             }
+            // A released servo is as the policy says, but one that had already shut down
+            // on a hardware error did not follow what was streamed (or hold where it was
+            // taught): the command did not succeed for it, and it will not take torque on
+            // until rebooted. Its alert bit comes
+            // with every reply; Hardware Error Status says which error.
+            let mut shut: Vec<(ServoId, String)> = Vec::new();
+            for &id in ids.iter().filter(|id| !pending.contains(id)) {
+                if let Ok(h) = bus.hardware_error(id) {
+                    if !h.is_empty() {
+                        shut.push((id, h.to_string()));
+                    }
+                }
+            }
+            let mut text = confirmed_text("torque released", ids.len(), &failed);
+            if !shut.is_empty() {
+                let servos: Vec<String> = shut
+                    .iter()
+                    .map(|(id, h)| format!("servo {id} ({h})"))
+                    .collect();
+                text.push_str(&format!(
+                    "; {} had shut down on {} hardware error before the end (so did not \
+                     do what was asked of {}) and stay{} limp until rebooted",
+                    servos.join(", "),
+                    if shut.len() == 1 { "its" } else { "their" },
+                    if shut.len() == 1 { "it" } else { "them" },
+                    if shut.len() == 1 { "s" } else { "" },
+                ));
+            }
             ExitPolicyReport {
-                text: confirmed_text("torque released", ids.len(), &failed),
-                reached_all: failed.is_empty(),
+                text,
+                reached_all: failed.is_empty() && shut.is_empty(),
             }
         }
     }
