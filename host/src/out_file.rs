@@ -1,9 +1,11 @@
 //! Writing an output file whole or not at all, for every command that writes a rig file
 //! (`teach`, `record`, `import urdf`) or record's samples: the text goes to a temporary file
 //! beside the target, is flushed to disk, and only then takes the target's name, so a crash,
-//! a full disk or a signal never leaves half a rig. The temporary file is made when the
-//! command starts, which also proves the directory writable before any servo is touched or
-//! any input is read.
+//! a full disk or a signal never leaves half a rig. A first temporary file is made and
+//! removed when the command starts, which proves the directory writable before any servo
+//! is touched or any input is read; the one that is written exists only while it is
+//! written, so a command killed outright (SIGKILL, a power cut) during a long teaching
+//! session leaves no stray file beside the target.
 //!
 //! An existing target is refused unless `--force`; without it the new file takes the name
 //! by a hard link, which fails if someone made the file meanwhile, rather than a rename,
@@ -49,13 +51,12 @@ pub enum OutError {
     },
 }
 
-/// A file to be written whole at the end: the temporary file is open from the start.
+/// A file to be written whole at the end, its directory proven writable from the start.
 #[derive(Debug)]
 pub struct OutFile {
     shown: PathBuf,
     target: PathBuf,
     tmp: PathBuf,
-    file: Option<File>,
     force: bool,
     /// The replaced file's permissions, which the new one takes (a rig kept read-only or
     /// private stays so).
@@ -64,7 +65,7 @@ pub struct OutFile {
 
 impl OutFile {
     /// Checks `path` (refused if it exists without `force`, or is a directory, or is not a
-    /// regular file) and makes the temporary file beside it.
+    /// regular file) and that a temporary file can be made beside it.
     pub fn prepare(path: &Path, force: bool) -> Result<OutFile, OutError> {
         // Through links: what a link names is what would be replaced.
         if let Ok(meta) = path.metadata() {
@@ -95,22 +96,29 @@ impl OutFile {
             .filter(|d| !d.as_os_str().is_empty())
             .unwrap_or(Path::new("."));
         let tmp = dir.join(format!(".{name}.armature-{}.tmp", std::process::id()));
-        let file = OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)
-            .map_err(|source| OutError::Create {
-                path: path.to_path_buf(),
-                source,
-            })?;
-        Ok(OutFile {
+        let out = OutFile {
             shown: path.to_path_buf(),
             target,
             tmp,
-            file: Some(file),
             force,
             permissions,
-        })
+        };
+        // The proof, made and removed at once (dropped, it is removed by `Drop` too).
+        drop(out.create_tmp()?);
+        let _ = std::fs::remove_file(&out.tmp);
+        Ok(out)
+    }
+
+    /// The temporary file, new (an old one of the same name is someone else's).
+    fn create_tmp(&self) -> Result<File, OutError> {
+        OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&self.tmp)
+            .map_err(|source| OutError::Create {
+                path: self.shown.clone(),
+                source,
+            })
     }
 
     /// The path as given.
@@ -129,10 +137,7 @@ impl OutFile {
             path: self.shown.clone(),
             source,
         };
-        let mut file = self
-            .file
-            .take()
-            .ok_or_else(|| failed(io::Error::other("written already")))?;
+        let mut file = self.create_tmp()?;
         file.write_all(text.as_bytes())
             .and_then(|()| match self.permissions.take() {
                 Some(p) => file.set_permissions(p),
@@ -192,6 +197,9 @@ mod tests {
         let p = d.join("a.toml");
         let out = OutFile::prepare(&p, false).unwrap();
         assert!(!p.exists(), "nothing under the name before the commit");
+        // Nor beside it while the command runs: a kill -9 during a long teaching session
+        // would leave it behind.
+        assert!(leftovers(&d).is_empty(), "{:?}", leftovers(&d));
         out.commit("name = \"x\"\n").unwrap();
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "name = \"x\"\n");
         assert_eq!(leftovers(&d), ["a.toml"]);
