@@ -39,6 +39,7 @@ fn humanoid_streams_to_46_servos_with_wire_timing() {
         on_exit: OnExit::Release,
         read_every: 5,
         max_missed_reads: 10,
+        record_sends: false,
     };
     let before = bus.counters();
     let summary = stream::stream(
