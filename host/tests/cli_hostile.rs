@@ -350,6 +350,10 @@ fn cases() -> Vec<Case> {
         case(&["pose", "{rig}"], 2, "joint 'b': translate: 3e38 is outside ±10000")
             .rig(overflowing_rig()),
         case(&["pose", "{rig}", "--key", "k"], 0, "rig t (Euler order xyz").stdout().rig(small_rig(SERVO_1)),
+        case(&["pose", "{rig}"], 2, ":4:78: joint 'b': channel 'rotate_y' repeats one already listed")
+            .rig(small_rig("").replace("channels = [\"rotate_y\"]", "channels = [\"rotate_y\", \"rotate_y\"]")),
+        case(&["pose", "{rig}"], 2, "joint 'a': channel 'rotate_z' repeats one already listed")
+            .rig(small_rig("").replace("channels = [\"rotate_z\"]", "channels = [\"rotate_xyz\", \"rotate_z\"]")),
         // scan.
         case(&["scan", "--sim", "--ids", "254-254"], 2, "--ids 254-254: ID 254 is out of range (0..=252): 254 is the broadcast ID, not a servo"),
         case(&["scan", "--sim", "--ids", "11,254"], 2, "--ids 11,254: ID 254 is out of range (0..=252)"),
@@ -741,6 +745,32 @@ fn check(c: &Case, dir: &Path, index: usize) -> (String, Vec<String>) {
         ));
     }
     (name, problems)
+}
+
+/// A rig file with a byte that is not UTF-8 (Latin-1's 'é' in a comment) is refused with
+/// the line and column of that byte, as any other mistake in the file.
+#[test]
+fn a_rig_that_is_not_utf8_is_refused_where_the_byte_is() {
+    let dir = common::scratch_dir("latin1");
+    let path = dir.join("latin1.toml");
+    let mut bytes = small_rig("").into_bytes();
+    bytes.extend_from_slice(b"# caf\xe9\n");
+    std::fs::write(&path, &bytes).unwrap();
+    let lines = small_rig("").lines().count();
+    let out = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .arg("pose")
+        .arg(&path)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!(
+            "latin1.toml:{}:6: byte 0xe9 is not UTF-8 text",
+            lines + 1
+        )),
+        "{err}"
+    );
 }
 
 /// The commands the table must cover, each at least this often.

@@ -46,7 +46,7 @@ pub(super) struct KeyMove {
 }
 
 /// 1-based line (in characters) of a byte offset.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
+pub(super) fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let mut offset = offset.min(text.len());
     // A span from the parser always starts on a character; backing off keeps a stray one
     // from landing on the wrong line.
@@ -286,6 +286,17 @@ impl Loader<'_> {
                         ),
                     )
                 })?;
+                // A channel named twice (or inside one already listed) does nothing, and
+                // is most likely a slip for another axis.
+                if ch.intersects(flags) {
+                    return Err(self.err(
+                        c.span(),
+                        format!(
+                            "joint '{name}': channel '{}' repeats one already listed",
+                            c.get_ref()
+                        ),
+                    ));
+                }
                 ch = ch.union(flags);
             }
             out.channels.push(ch);

@@ -143,9 +143,24 @@ impl fmt::Debug for Rig {
 impl Rig {
     /// Reads and loads a rig file.
     pub fn load(path: &Path) -> Result<Rig, RigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| RigError::Io {
+        let bytes = std::fs::read(path).map_err(|source| RigError::Io {
             path: path.to_path_buf(),
             source,
+        })?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            // Where: the line and column of the first byte that is not UTF-8.
+            let good = e.utf8_error().valid_up_to();
+            let bad = e.as_bytes().get(good).copied().unwrap_or(0);
+            let valid = String::from_utf8_lossy(&e.as_bytes()[..good]).into_owned();
+            let (line, column) = load::line_column(&valid, good);
+            RigError::Invalid {
+                path: path.to_path_buf(),
+                line,
+                column,
+                message: format!(
+                    "byte 0x{bad:02x} is not UTF-8 text (a rig file is TOML, which is UTF-8)"
+                ),
+            }
         })?;
         Rig::from_toml(&text, path)
     }

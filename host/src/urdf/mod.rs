@@ -360,7 +360,14 @@ pub fn import(text: &str, path: &Path, opts: &ImportOptions) -> Result<Imported,
     }
     let name = opts.name.clone().unwrap_or_else(|| robot.name.clone());
     if name.is_empty() {
-        return Err(ImportError::option("--name: the rig's name is empty"));
+        return Err(match opts.name {
+            Some(_) => ImportError::option("--name: the rig's name is empty"),
+            None => ImportError::invalid(
+                path,
+                None,
+                "the URDF's robot has an empty name: give the rig one with --name NAME".to_string(),
+            ),
+        });
     }
     let mut notes = Vec::new();
     let text = write::write(
