@@ -352,6 +352,12 @@ fn cases() -> Vec<Case> {
         case(&["pose", "{rig}", "--key", "k"], 0, "rig t (Euler order xyz").stdout().rig(small_rig(SERVO_1)),
         case(&["pose", "{rig}"], 2, ":4:78: joint 'b': channel 'rotate_y' repeats one already listed")
             .rig(small_rig("").replace("channels = [\"rotate_y\"]", "channels = [\"rotate_y\", \"rotate_y\"]")),
+        case(&["pose", "{rig}"], 2, ":4:12: joint \"b,1\": a joint's name may not hold ',' or '='")
+            .rig(small_rig("").replace("name = \"b\"", "name = \"b,1\"")),
+        case(&["pose", "{rig}"], 2, "joint \" b\": a joint's name may not begin or end with a space")
+            .rig(small_rig("").replace("name = \"b\"", "name = \" b\"")),
+        case(&["pose", "{rig}"], 2, "joint \"b\\n\": a joint's name may not hold a control character")
+            .rig(small_rig("").replace("name = \"b\"", "name = \"b\\n\"")),
         case(&["pose", "{rig}"], 2, "joint 'a': channel 'rotate_z' repeats one already listed")
             .rig(small_rig("").replace("channels = [\"rotate_z\"]", "channels = [\"rotate_xyz\", \"rotate_z\"]")),
         // scan.

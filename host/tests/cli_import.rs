@@ -406,6 +406,11 @@ fn malformed_urdfs_exit_2_naming_the_place_and_the_joint() {
         ("limits upside down", good("<limit lower=\"1\" upper=\"-1\"/>"), "limit lower 1 is above upper -1"),
         ("a zero axis", good("<axis xyz=\"0 0 0\"/>"), "axis xyz \"0 0 0\" has no direction"),
         (
+            "a joint name --angles could not say",
+            good(LIMIT).replace("name=\"j2\"", "name=\"j,2\""),
+            "joint 'j,2': a joint's name may not hold ',' or '='",
+        ),
+        (
             "a robot with an empty name, and no --name",
             good(LIMIT).replace("<robot name=\"t\">", "<robot name=\"\">"),
             "the URDF's robot has an empty name: give the rig one with --name NAME",

@@ -265,6 +265,9 @@ impl Loader<'_> {
                     }
                 }
             };
+            if let Some(why) = super::joint_name_problem(name) {
+                return Err(self.err(j.name.span(), format!("joint {name:?}: {why}")));
+            }
             let node = out
                 .hierarchy
                 .push(name, parent)

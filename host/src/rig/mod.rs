@@ -49,6 +49,21 @@ pub const MAX_SERVOS: usize = 64;
 /// The name by which clips refer to the base pose (pose 0).
 pub const BASE_POSE_NAME: &str = "base";
 
+/// Why `name` cannot name a joint, if it cannot: the command line must be able to name
+/// every joint (`--angles JOINT=VALUE,...` splits on `,` and `=` and trims spaces, and
+/// the tables print names in columns), so a name keeps clear of those.
+pub fn joint_name_problem(name: &str) -> Option<&'static str> {
+    if name.contains([',', '=']) {
+        Some("a joint's name may not hold ',' or '=' (--angles JOINT=VALUE,... splits on them)")
+    } else if name.chars().any(char::is_control) {
+        Some("a joint's name may not hold a control character (a tab, a line break)")
+    } else if name.trim() != name {
+        Some("a joint's name may not begin or end with a space (--angles trims them)")
+    } else {
+        None
+    }
+}
+
 /// Why a rig file could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum RigError {

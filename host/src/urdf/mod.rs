@@ -296,6 +296,13 @@ pub fn import(text: &str, path: &Path, opts: &ImportOptions) -> Result<Imported,
                 format!("joint '{}' is {}: {why}", shown(&j.name), j.kind.name()),
             ));
         }
+        if let Some(why) = crate::rig::joint_name_problem(&j.name) {
+            return Err(ImportError::invalid(
+                path,
+                Some(j.at),
+                format!("joint '{}': {why}; rename it in the URDF", shown(&j.name)),
+            ));
+        }
         if j.name.len() > NAME_CAPACITY {
             return Err(ImportError::invalid(
                 path,
