@@ -54,10 +54,7 @@ impl OpenBuses {
     /// a rig with one bus; a rig with several takes its ports from the file, or, when it
     /// names none, gets a virtual bus for each.
     pub fn open(rig: &Rig, port: Option<&Path>, baud: Option<u32>) -> Result<OpenBuses, OpenError> {
-        // The command never reads the virtual buses' records: keep only the last few.
-        OpenBuses::open_with(rig, port, baud, &|c| {
-            c.with_history(armature_sim::UNREAD_HISTORY)
-        })
+        OpenBuses::open_with(rig, port, baud, &|c| c)
     }
 
     /// [`OpenBuses::open`], with each virtual bus's configuration passed through

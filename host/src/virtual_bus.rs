@@ -78,6 +78,24 @@ pub fn open(
     port: Option<&Path>,
     baud: u32,
 ) -> Result<(SerialBus, Option<VirtualBus>), OpenError> {
+    open_with(rig, port, baud, &|c| c)
+}
+
+/// A virtual bus's configuration for a command, which never reads the bus's records: it
+/// keeps only the last few ([`armature_sim::UNREAD_HISTORY`]), so that a viewer or a play
+/// left running for hours stays at its starting size.
+pub fn unread(config: BusConfig) -> BusConfig {
+    config.with_history(armature_sim::UNREAD_HISTORY)
+}
+
+/// [`open`], with the virtual bus's configuration passed through `configure` first
+/// ([`unread`] for a command).
+pub fn open_with(
+    rig: &Rig,
+    port: Option<&Path>,
+    baud: u32,
+    configure: &dyn Fn(BusConfig) -> BusConfig,
+) -> Result<(SerialBus, Option<VirtualBus>), OpenError> {
     match port {
         Some(p) => Ok((SerialBus::open(p, baud)?, None)),
         None => {
@@ -85,10 +103,7 @@ pub fn open(
             if armature_core::dynamixel::control_table::baud_code(baud).is_none() {
                 return Err(OpenError::Bus(BusError::UnsupportedBaud { baud }));
             }
-            // The command never reads the bus's records: keep only the last few.
-            let sim = VirtualBus::start(
-                config_for(rig, baud).with_history(armature_sim::UNREAD_HISTORY),
-            )?;
+            let sim = VirtualBus::start(configure(config_for(rig, baud)))?;
             let bus = SerialBus::open(sim.path(), baud)?;
             Ok((bus, Some(sim)))
         }

@@ -46,8 +46,13 @@ pub(crate) fn play(a: cli::PlayArgs) -> Result<u8, Failure> {
     };
     let stop = Stop::on_signals()
         .map_err(|e| Failure::run(anyhow::Error::new(e).context("cannot handle signals")))?;
-    let mut buses =
-        OpenBuses::open(&rig, a.bus.port.as_deref(), a.bus.baud).map_err(Failure::open)?;
+    let mut buses = OpenBuses::open_with(
+        &rig,
+        a.bus.port.as_deref(),
+        a.bus.baud,
+        &armature::virtual_bus::unread,
+    )
+    .map_err(Failure::open)?;
     out(&format!(
         "armature: playing clip '{clip_name}' of rig '{}' on {} servos at {} Hz via {}\n",
         rig.name,

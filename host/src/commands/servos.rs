@@ -94,7 +94,8 @@ pub(crate) fn torque(a: cli::TorqueArgs) -> Result<u8, Failure> {
     if port.is_some() {
         virtual_bus::one_bus(&rig, "torque").map_err(Failure::open)?;
     }
-    let (mut bus, virt) = virtual_bus::open(&rig, port, baud).map_err(Failure::open)?;
+    let (mut bus, virt) =
+        virtual_bus::open_with(&rig, port, baud, &virtual_bus::unread).map_err(Failure::open)?;
     if virt.is_some() {
         out(&format!(
             "armature: a throw-away virtual bus at {}: no real servo is changed\n",

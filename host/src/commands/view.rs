@@ -38,7 +38,8 @@ pub(crate) fn view(a: cli::ViewArgs) -> Result<u8, Failure> {
         }
         let baud = a.baud.unwrap_or(rig.baud);
         let (mut bus, virt) =
-            virtual_bus::open(&rig, a.port.as_deref(), baud).map_err(Failure::open)?;
+            virtual_bus::open_with(&rig, a.port.as_deref(), baud, &virtual_bus::unread)
+                .map_err(Failure::open)?;
         let present = match stream::check_servos_until(&mut bus, &rig, &stop) {
             Err(stream::StreamError::Interrupted(_)) => return Ok(interrupted_check(&stop)),
             r => r.map_err(Failure::run)?,
