@@ -116,6 +116,9 @@ pub struct ServoReport {
     /// The goal, clamped to the joint limits; `null` when the angle has none (NaN or
     /// infinite).
     pub goal_ticks: Option<i32>,
+    /// True when the angle lies outside the servo's limits, so the goal is the nearest
+    /// limit's, not the angle's (the joint rows show the angle asked for).
+    pub clamped: bool,
 }
 
 /// The whole report; serialises to the `--json` object.
@@ -203,6 +206,8 @@ pub fn servo_reports(rig: &Rig, local: &[SpatialPose]) -> Vec<ServoReport> {
                 channel: s.spec.axis().channel_name().to_string(),
                 angle: unit.from_degrees(decimal(angle_deg)),
                 goal_ticks: s.spec.goal_ticks(angle_deg).map(|t| t.0),
+                clamped: angle_deg.is_finite()
+                    && (angle_deg < s.spec.min_deg() || angle_deg > s.spec.max_deg()),
             }
         })
         .collect()
@@ -412,12 +417,20 @@ pub fn table(report: &PoseReport) -> String {
         for s in &report.servos {
             let _ = writeln!(
                 out,
-                "{:>4}  {:<16} {:<9} {:>10}  {:>10}",
+                "{:>4}  {:<16} {:<9} {:>10}  {:>10}{}",
                 s.id,
                 s.joint,
                 s.channel,
                 cell(s.angle),
-                s.goal_ticks.map_or("-".to_string(), |t| t.to_string())
+                s.goal_ticks.map_or("-".to_string(), |t| t.to_string()),
+                if s.clamped { " *" } else { "" }
+            );
+        }
+        if report.servos.iter().any(|s| s.clamped) {
+            let _ = writeln!(
+                out,
+                "  * outside the servo's limits: the goal is the limit's, and the arm would \
+                 stop there rather than at the angle shown"
             );
         }
     }

@@ -340,6 +340,10 @@ fn cases() -> Vec<Case> {
         case(&["pose", "{arm}", "--key", "ключ"], 2, "unknown key pose 'ключ'"),
         case(&["pose", "{arm}", "--key", "-1"], 2, "unexpected argument '-1'"),
         case(&["pose", "{arm}", "--key", "1"], 0, "  12  joint2           rotate_y      40.000        2503").stdout(),
+        // An angle past a servo's limit: the joint rows show it, the goal is the limit's,
+        // and the table says so.
+        case(&["pose", "{arm}", "--angles", "gripper=500"], 0, "  15  gripper          rotate_x     500.000        2648 *\n  * outside the servo's limits").stdout(),
+        case(&["pose", "{arm}", "--angles", "gripper=500", "--json"], 0, "\"goal_ticks\": 2648,\n      \"clamped\": true").stdout(),
         case(&["pose", "{humanoid}", "--key", "knee_bend", "--json"], 0, "\"rig\": \"humanoid\"").stdout(),
         case(&["pose", "{arm}", "--interp", "x"], 2, "invalid value 'x' for '--interp <INTERP>'"),
         case(&["pose", "{arm}", "--json", "--json"], 2, "cannot be used multiple times"),
