@@ -103,13 +103,14 @@ impl OutFile {
             force,
             permissions,
         };
-        // The proof, made and removed at once (dropped, it is removed by `Drop` too).
+        // The proof, made and removed at once.
         drop(out.create_tmp()?);
         let _ = std::fs::remove_file(&out.tmp);
         Ok(out)
     }
 
-    /// The temporary file, new (an old one of the same name is someone else's).
+    /// The temporary file, new: one already there under its name is someone else's, so a
+    /// failure here leaves it be.
     fn create_tmp(&self) -> Result<File, OutError> {
         OpenOptions::new()
             .write(true)
@@ -131,13 +132,22 @@ impl OutFile {
         other.canonicalize().is_ok_and(|o| o == self.target) || other == self.shown
     }
 
-    /// Writes `text` whole and gives it the target's name.
+    /// Writes `text` whole and gives it the target's name; the temporary file does not
+    /// stay behind, whatever fails after it was made.
     pub fn commit(mut self, text: &str) -> Result<(), OutError> {
+        let file = self.create_tmp()?;
+        let named = self.write_and_name(file, text);
+        if named.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        named
+    }
+
+    fn write_and_name(&mut self, mut file: File, text: &str) -> Result<(), OutError> {
         let failed = |source| OutError::Write {
             path: self.shown.clone(),
             source,
         };
-        let mut file = self.create_tmp()?;
         file.write_all(text.as_bytes())
             .and_then(|()| match self.permissions.take() {
                 Some(p) => file.set_permissions(p),
@@ -163,13 +173,6 @@ impl OutFile {
             path: self.shown.clone(),
             source,
         })
-    }
-}
-
-impl Drop for OutFile {
-    fn drop(&mut self) {
-        // Committed or not, the temporary name must not stay behind.
-        let _ = std::fs::remove_file(&self.tmp);
     }
 }
 
@@ -206,6 +209,18 @@ mod tests {
         // Dropped without a commit: no file, no temporary.
         drop(OutFile::prepare(&d.join("b.toml"), false).unwrap());
         assert_eq!(leftovers(&d), ["a.toml"]);
+    }
+
+    #[test]
+    fn a_temporary_name_someone_else_holds_is_left_as_it_is() {
+        let d = dir("foreign");
+        let theirs = d.join(format!(".a.toml.armature-{}.tmp", std::process::id()));
+        std::fs::write(&theirs, "theirs").unwrap();
+        assert!(matches!(
+            OutFile::prepare(&d.join("a.toml"), false),
+            Err(OutError::Create { .. })
+        ));
+        assert_eq!(std::fs::read_to_string(&theirs).unwrap(), "theirs");
     }
 
     #[test]

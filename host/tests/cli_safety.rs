@@ -51,6 +51,20 @@ fn play(bus: &VirtualBus, extra: &[&str]) -> Output {
         .unwrap()
 }
 
+/// `play` of the arm on `bus` with `extra`, its output piped, running.
+fn spawn_play(bus: &VirtualBus, extra: &[&str]) -> std::process::Child {
+    armature()
+        .arg("play")
+        .arg(rig_path())
+        .arg("--port")
+        .arg(bus.path())
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 fn text(o: &Output) -> String {
     format!(
         "status {:?}\nstdout:\n{}\nstderr:\n{}",
@@ -251,16 +265,7 @@ fn torque_on_a_servo_that_is_gone_fails_and_says_which() {
 
 /// Spawns a long `play --on-exit release` and waits until it streams.
 fn streaming(bus: &VirtualBus) -> std::process::Child {
-    let mut child = armature()
-        .arg("play")
-        .arg(rig_path())
-        .arg("--port")
-        .arg(bus.path())
-        .args(["--duration", "30", "--on-exit", "release"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_play(bus, &["--duration", "30", "--on-exit", "release"]);
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     loop {
         let line = lines.next().expect("play ended before streaming").unwrap();
@@ -311,16 +316,7 @@ fn a_closed_output_after_torque_on_runs_the_exit_policy() {
         ("hold", 1, "torque held"),
     ] {
         let bus = sim("");
-        let mut child = armature()
-            .arg("play")
-            .arg(rig_path())
-            .arg("--port")
-            .arg(bus.path())
-            .args(["--duration", "30", "--on-exit", policy])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let mut child = spawn_play(&bus, &["--duration", "30", "--on-exit", policy]);
         // As `play ... | head -1`: the first line, then the reader goes away before the
         // second, which comes after torque on.
         let mut first = String::new();
@@ -345,16 +341,7 @@ fn a_closed_output_after_torque_on_runs_the_exit_policy() {
 #[test]
 fn a_summary_that_cannot_be_written_still_says_what_the_exit_policy_did() {
     let bus = sim("");
-    let mut child = armature()
-        .arg("play")
-        .arg(rig_path())
-        .arg("--port")
-        .arg(bus.path())
-        .args(["--duration", "1", "--on-exit", "release"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_play(&bus, &["--duration", "1", "--on-exit", "release"]);
     let mut reader = BufReader::new(child.stdout.take().unwrap());
     for _ in 0..2 {
         let mut line = String::new();

@@ -1,8 +1,8 @@
 //! What a virtual bus records for its callers to inspect afterwards: every instruction frame
 //! it received, every Goal Position each servo accepted and every fault that struck, kept
 //! as the most recent entries ([`HISTORY`] unless the bus's configuration says otherwise)
-//! so a simulator left streaming for hours does not grow without bound. It only holds records; what is recorded, and when, is the bus
-//! thread's business.
+//! so a simulator left streaming for hours does not grow without bound. It only holds
+//! records; what is recorded, and when, is the bus thread's business.
 
 use std::collections::VecDeque;
 use std::time::Duration;

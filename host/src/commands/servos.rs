@@ -19,8 +19,8 @@ pub(crate) fn scan(a: cli::ScanArgs) -> Result<u8, Failure> {
             &armature_core::dynamixel::control_table::XM430_W350,
         )
         .map_err(Failure::run)?
-        .with_baud(a.baud)
-        .with_history(armature_sim::UNREAD_HISTORY);
+        .with_baud(a.baud);
+        let config = virtual_bus::unread(config);
         Some(armature_sim::VirtualBus::start(config).map_err(Failure::run)?)
     } else {
         None
@@ -128,10 +128,7 @@ pub(crate) fn torque(a: cli::TorqueArgs) -> Result<u8, Failure> {
 }
 
 pub(crate) fn sim(a: armature_sim::SimArgs) -> Result<u8, Failure> {
-    let config = a
-        .to_config()
-        .map_err(Failure::input)?
-        .with_history(armature_sim::UNREAD_HISTORY);
+    let config = virtual_bus::unread(a.to_config().map_err(Failure::input)?);
     let stop = Stop::on_signals()
         .map_err(|e| Failure::run(anyhow::Error::new(e).context("cannot handle signals")))?;
     let bus = armature_sim::VirtualBus::start(config).map_err(Failure::run)?;

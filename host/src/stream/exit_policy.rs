@@ -81,8 +81,7 @@ pub fn apply_exit_policy_to(
             // A released servo is as the policy says, but one that had already shut down
             // on a hardware error did not follow what was streamed (or hold where it was
             // taught): the command did not succeed for it, and it will not take torque on
-            // until rebooted. Its alert bit comes
-            // with every reply; Hardware Error Status says which error.
+            // until rebooted. Hardware Error Status says which error.
             let mut shut: Vec<(ServoId, String)> = Vec::new();
             for &id in ids.iter().filter(|id| !pending.contains(id)) {
                 if let Ok(h) = bus.hardware_error(id) {
@@ -97,13 +96,15 @@ pub fn apply_exit_policy_to(
                     .iter()
                     .map(|(id, h)| format!("servo {id} ({h})"))
                     .collect();
+                let (its, it, s) = if shut.len() == 1 {
+                    ("its", "it", "s")
+                } else {
+                    ("their", "them", "")
+                };
                 text.push_str(&format!(
-                    "; {} had shut down on {} hardware error before the end (so did not \
-                     do what was asked of {}) and stay{} limp until rebooted",
+                    "; {} had shut down on {its} hardware error before the end (so did not \
+                     do what was asked of {it}) and stay{s} limp until rebooted",
                     servos.join(", "),
-                    if shut.len() == 1 { "its" } else { "their" },
-                    if shut.len() == 1 { "it" } else { "them" },
-                    if shut.len() == 1 { "s" } else { "" },
                 ));
             }
             ExitPolicyReport {
